@@ -1,0 +1,63 @@
+#include "bindings.hpp"
+
+namespace wbid::python {
+
+void bind_robot(nb::module_& m) {
+  nb::enum_<BaseType>(m, "BaseType").value("Fixed", BaseType::Fixed).value("FreeFlyer", BaseType::FreeFlyer);
+  nb::enum_<Axes>(m, "Axes", "Axes of a 6D quantity: World-aligned at the frame origin, or the frame's Local axes.")
+      .value("World", Axes::World)
+      .value("Local", Axes::Local);
+
+  nb::class_<RobotModel>(m, "RobotModel",
+                         "Constant robot description (a Pinocchio model). Conventions are Pinocchio's: "
+                         "q = [p_base, quat (x, y, z, w), joints], v = [v_base (LOCAL), omega (LOCAL), "
+                         "joints]; tau has na entries in the order of v[6:] (free-flyer) or v.")
+      .def_static("from_urdf", &RobotModel::from_urdf, "path"_a, "base"_a = BaseType::FreeFlyer,
+                  "package_dirs"_a = std::vector<std::string>{},
+                  "Parses a URDF file (package:// paths resolved against package_dirs).")
+      .def_static("from_urdf_string", &RobotModel::from_urdf_string, "xml"_a,
+                  "base"_a = BaseType::FreeFlyer, "Parses URDF text.")
+      .def("load_srdf", &RobotModel::load_srdf, "path"_a, "package_dirs"_a = std::vector<std::string>{},
+           "Reads the SRDF's reference configurations.")
+      .def("reference_configuration", &RobotModel::reference_configuration, "name"_a)
+      .def("reference_configuration_names", &RobotModel::reference_configuration_names)
+      .def_prop_ro("nq", &RobotModel::nq)
+      .def_prop_ro("nv", &RobotModel::nv)
+      .def_prop_ro("na", &RobotModel::na, "Number of actuated joint velocities (size of tau).")
+      .def_prop_ro("base_dofs", &RobotModel::base_dofs)
+      .def_prop_ro("floating_base", &RobotModel::floating_base)
+      .def_prop_ro("mass", &RobotModel::mass)
+      .def_prop_ro("gravity", &RobotModel::gravity)
+      .def("frame_id", &RobotModel::frame_id, "name"_a)
+      .def("has_frame", &RobotModel::has_frame, "name"_a)
+      .def("frame_names", &RobotModel::frame_names)
+      .def_prop_ro("actuated_joint_names", &RobotModel::actuated_joint_names)
+      .def("actuated_index", &RobotModel::actuated_index, "joint_name"_a)
+      .def_prop_ro("effort_limit", &RobotModel::effort_limit)
+      .def_prop_ro("velocity_limit", &RobotModel::velocity_limit)
+      .def_prop_ro("lower_position_limit", &RobotModel::lower_position_limit)
+      .def_prop_ro("upper_position_limit", &RobotModel::upper_position_limit)
+      .def("neutral_configuration", &RobotModel::neutral_configuration);
+
+  nb::class_<RobotState>(m, "RobotState", "Per-tick dynamics and kinematics (read-only view).")
+      .def_prop_ro("q", &RobotState::q)
+      .def_prop_ro("v", &RobotState::v)
+      .def_prop_ro("M", &RobotState::M, "Joint-space inertia matrix.")
+      .def_prop_ro("h", &RobotState::h, "Nonlinear effects C(q, v) v + g(q).")
+      .def_prop_ro("com", &RobotState::com)
+      .def_prop_ro("com_velocity", &RobotState::com_velocity)
+      .def_prop_ro("com_jacobian", [](const RobotState& s) { return MatrixXd(s.com_jacobian()); })
+      .def("frame_position", &RobotState::frame_position, "frame"_a)
+      .def("frame_rotation", &RobotState::frame_rotation, "frame"_a)
+      .def("frame_jacobian",
+           [](const RobotState& s, int frame, Axes axes) {
+             MatrixXd J(6, s.robot().nv());
+             s.frame_jacobian(frame, axes, J);
+             return J;
+           },
+           "frame"_a, "axes"_a = Axes::World)
+      .def("frame_velocity", &RobotState::frame_velocity, "frame"_a, "axes"_a = Axes::World)
+      .def("frame_drift", &RobotState::frame_drift, "frame"_a, "axes"_a = Axes::World);
+}
+
+}  // namespace wbid::python

@@ -1,0 +1,142 @@
+#include "bindings.hpp"
+
+namespace wbid::python {
+
+namespace {
+/// A gain is a float (all axes) or an array (per axis).
+void set_gain(TrackingTask& task, nb::handle value, bool kp) {
+  if (nb::isinstance<nb::float_>(value) || nb::isinstance<nb::int_>(value)) {
+    const double g = nb::cast<double>(value);
+    kp ? task.set_kp(g) : task.set_kd(g);
+  } else {
+    const VectorXd g = nb::cast<VectorXd>(value);
+    kp ? task.set_kp(g) : task.set_kd(g);
+  }
+}
+
+template <typename T>
+void init_gains(T& task, nb::handle kp, nb::handle kd) {
+  if (!kp.is_none()) set_gain(task, kp, true);
+  if (!kd.is_none()) set_gain(task, kd, false);
+}
+}  // namespace
+
+void bind_tasks(nb::module_& m) {
+  nb::class_<Task>(m, "Task", "A weighted cost weight * ||A y - b||^2 on (qdd, tau, f).")
+      .def_prop_ro("name", &Task::name)
+      .def_prop_rw("weight", &Task::weight, &Task::set_weight)
+      .def_prop_ro("dim", &Task::dim);
+
+  nb::class_<TrackingTask, Task>(
+      m, "TrackingTask",
+      "A task tracking the PD reference xdd_ref = xdd_des + kp (x_des - x) + kd (xd_des - xd).")
+      .def_prop_rw("kp", &TrackingTask::kp, [](TrackingTask& t, nb::handle g) { set_gain(t, g, true); },
+                   "Proportional gain: a float (all axes) or one per axis.")
+      .def_prop_rw("kd", &TrackingTask::kd, [](TrackingTask& t, nb::handle g) { set_gain(t, g, false); },
+                   "Derivative gain: a float (all axes) or one per axis.")
+      .def_prop_rw("mask", &TrackingTask::mask, &TrackingTask::set_mask, "1 keeps an axis, 0 drops it.");
+
+  nb::class_<PostureTask, TrackingTask>(
+      m, "PostureTask",
+      "Joint-space task: qdd_j = qdd_des + kp (q_des - q_j) + kd (qd_des - qd_j) on actuated joints.")
+      .def(
+          "__init__",
+          [](PostureTask* self, const RobotModel& robot, const std::string& name, double weight,
+             const std::vector<std::string>& joints, nb::handle kp, nb::handle kd) {
+            new (self) PostureTask(robot, name, weight, joints);
+            init_gains(*self, kp, kd);
+          },
+          "robot"_a, "name"_a = "posture", "weight"_a = 1.0, "joints"_a = std::vector<std::string>{},
+          "kp"_a = nb::none(), "kd"_a = nb::none())
+      .def("set_reference",
+           nb::overload_cast<const Eigen::Ref<const VectorXd>&, const Eigen::Ref<const VectorXd>&,
+                             const Eigen::Ref<const VectorXd>&>(&PostureTask::set_reference),
+           "q"_a, "v"_a, "a"_a)
+      .def("set_reference", nb::overload_cast<const Eigen::Ref<const VectorXd>&>(&PostureTask::set_reference),
+           "q"_a, "Reference positions of the selected joints.")
+      .def("set_reference_from_configuration", &PostureTask::set_reference_from_configuration, "q"_a,
+           "Takes the reference from a full configuration q (size nq).")
+      .def_prop_ro("q_des", &PostureTask::q_des);
+
+  nb::enum_<FrameTaskType>(m, "FrameTaskType")
+      .value("Pose", FrameTaskType::Pose)
+      .value("Position", FrameTaskType::Position)
+      .value("Orientation", FrameTaskType::Orientation);
+
+  nb::class_<FrameTask, TrackingTask>(
+      m, "FrameTask",
+      "Task-space task on a frame: J qdd + Jdot qd = xdd_ref, rows [linear; angular] (Pose), linear "
+      "(Position) or angular (Orientation), in World-aligned or Local axes. Position error p_des - p, "
+      "orientation error log(R_des R^T).")
+      .def(
+          "__init__",
+          [](FrameTask* self, const RobotModel& robot, const std::string& frame, const std::string& name,
+             double weight, FrameTaskType type, Axes axes, nb::handle kp, nb::handle kd) {
+            new (self) FrameTask(robot, frame, name, weight, type, axes);
+            init_gains(*self, kp, kd);
+          },
+          "robot"_a, "frame"_a, "name"_a = "", "weight"_a = 1.0, "type"_a = FrameTaskType::Pose,
+          "axes"_a = Axes::World, "kp"_a = nb::none(), "kd"_a = nb::none())
+      .def(
+          "set_reference",
+          [](FrameTask& t, const Vector3d& p, nb::handle R, nb::handle vel, nb::handle acc) {
+            const Matrix3d rot = R.is_none() ? t.rotation_reference() : nb::cast<Matrix3d>(R);
+            const Vector6d v = vel.is_none() ? Vector6d::Zero() : nb::cast<Vector6d>(vel);
+            const Vector6d a = acc.is_none() ? Vector6d::Zero() : nb::cast<Vector6d>(acc);
+            t.set_reference(p, rot, v, a);
+          },
+          "position"_a, "rotation"_a = nb::none(), "velocity"_a = nb::none(),
+          "acceleration"_a = nb::none(),
+          "Desired world placement; velocity/acceleration are 6-vectors [linear; angular] in the "
+          "task's axes (default 0); rotation defaults to the current reference.")
+      .def_prop_ro("frame_id", &FrameTask::frame_id)
+      .def_prop_ro("position_reference", &FrameTask::position_reference)
+      .def_prop_ro("rotation_reference", &FrameTask::rotation_reference)
+      .def_prop_ro("error", &FrameTask::error, "Last error [e_lin; e_ang] in the task's axes.");
+
+  nb::class_<CoMTaskBase, TrackingTask>(m, "CoMTaskBase")
+      .def("set_reference", &CoMTaskBase::set_reference, "position"_a,
+           "velocity"_a = Vector3d::Zero(), "acceleration"_a = Vector3d::Zero())
+      .def_prop_ro("position_reference", &CoMTaskBase::position_reference)
+      .def_prop_ro("error", &CoMTaskBase::error, "Last c_des - c.");
+  nb::class_<CoMTask, CoMTaskBase>(m, "CoMTask",
+                                   "CoM at acceleration level: J_com qdd + Jdot_com qd = cdd_ref.")
+      .def(
+          "__init__",
+          [](CoMTask* self, const std::string& name, double weight, nb::handle kp, nb::handle kd) {
+            new (self) CoMTask(name, weight);
+            init_gains(*self, kp, kd);
+          },
+          "name"_a = "com", "weight"_a = 1.0, "kp"_a = nb::none(), "kd"_a = nb::none());
+  nb::class_<CoMForceTask, CoMTaskBase>(
+      m, "CoMForceTask", "CoM at force level: sum of contact forces = m (cdd_ref - g), on f only.")
+      .def(
+          "__init__",
+          [](CoMForceTask* self, const std::string& name, double weight, nb::handle kp, nb::handle kd) {
+            new (self) CoMForceTask(name, weight);
+            init_gains(*self, kp, kd);
+          },
+          "name"_a = "com_force", "weight"_a = 1.0, "kp"_a = nb::none(), "kd"_a = nb::none());
+
+  nb::class_<ContactForceTask, Task>(
+      m, "ContactForceTask",
+      "||F_c - F_des||^2 on one contact's net force (3, point) or wrench (6, surface; world axes).")
+      .def(nb::init<std::string, int, std::string, double>(), "contact"_a, "dim"_a = 3, "name"_a = "",
+           "weight"_a = 1.0)
+      .def("set_reference", &ContactForceTask::set_reference, "force"_a);
+  nb::class_<TorqueTask, Task>(m, "TorqueTask", "||tau - tau_des||^2 (tau_des = 0 by default).")
+      .def(nb::init<int, std::string, double>(), "na"_a, "name"_a = "torque", "weight"_a = 1e-4)
+      .def("set_reference", &TorqueTask::set_reference, "tau"_a);
+
+  nb::enum_<ForceWeighting>(m, "ForceWeighting")
+      .value("Identity", ForceWeighting::Identity)
+      .value("Matrix", ForceWeighting::Matrix)
+      .value("MinimizeTorques", ForceWeighting::MinimizeTorques);
+  nb::class_<ForceRegularization, Task>(
+      m, "ForceRegularization",
+      "f^T W f with W = identity, a 3x3 matrix per contact point, or 'minimise torques' (||tau||^2).")
+      .def_prop_rw("weighting", &ForceRegularization::weighting, &ForceRegularization::set_weighting)
+      .def("set_matrix", &ForceRegularization::set_matrix, "W"_a);
+}
+
+}  // namespace wbid::python

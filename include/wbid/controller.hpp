@@ -1,0 +1,121 @@
+#pragma once
+// Controller: the per-tick whole-body inverse dynamics. Each `step(q, v)` updates the dynamics,
+// builds the QP of the tasks, contacts and constraints, solves it, and returns τ, q̈ and the
+// contact forces. A failed solve returns status != Solved and zero (never NaN or stale) outputs.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wbid/constraints/joint_limits.hpp"
+#include "wbid/constraints/torque_limits.hpp"
+#include "wbid/contacts/contact.hpp"
+#include "wbid/formulation.hpp"
+#include "wbid/robot_state.hpp"
+#include "wbid/solvers/qp_solver.hpp"
+#include "wbid/tasks/regularization_tasks.hpp"
+
+namespace wbid {
+
+struct ControllerSettings {
+  FormulationType formulation = FormulationType::Reduced;
+  std::string solver = "eiquadprog";
+  /// Weight of ‖q̈‖² (0 disables; needs tasks on every direction then).
+  double acceleration_regularization = 1e-6;
+  /// Weight and kind of the force regularisation fᵀ W f (0 disables).
+  double force_regularization = 1e-5;
+  ForceWeighting force_weighting = ForceWeighting::Identity;
+  bool torque_limits = true;
+  JointLimitSettings joint_limits;
+};
+
+enum class SolveStatus { Solved, Infeasible, MaxIterations, NumericalError, NotSolved };
+const char* to_string(SolveStatus status);
+
+/// Wall times of the last step, in microseconds.
+struct Timings {
+  double update = 0, build = 0, solve = 0, total = 0;
+};
+
+struct ActiveConstraint {
+  std::string block;   // e.g. "torque_limits", "joint_limits", "friction:lf_foot"
+  std::string source;  // what binds, e.g. "velocity"
+  int row = 0;         // row within the block (a joint index for joint/torque limits)
+  bool upper = false;
+};
+
+struct Solution {
+  SolveStatus status = SolveStatus::NotSolved;
+  std::string message;
+  VectorXd qdd, tau, f;  // f: stacked force variables of the active contacts
+  int iterations = 0;
+  double objective = 0;
+  Timings timings;
+  bool ok() const { return status == SolveStatus::Solved; }
+};
+
+class Controller {
+ public:
+  explicit Controller(const RobotModel& robot, const ControllerSettings& settings = {});
+  ~Controller();
+
+  const RobotModel& robot() const { return robot_; }
+  const ControllerSettings& settings() const { return settings_; }
+  void set_formulation(FormulationType type);
+  void set_solver(const std::string& name);
+
+  void add_task(std::shared_ptr<Task> task);
+  void remove_task(const std::string& name);
+  bool has_task(const std::string& name) const;
+  std::shared_ptr<Task> task(const std::string& name) const;
+  std::vector<std::string> task_names() const;
+
+  /// Adds a contact (its drift reference is taken at the next step unless set).
+  void add_contact(std::shared_ptr<Contact> contact);
+  void remove_contact(const std::string& name);
+  bool has_contact(const std::string& name) const { return contacts_.contains(name); }
+  std::shared_ptr<Contact> contact(const std::string& name) const;
+  const ContactSet& contacts() const { return contacts_; }
+
+  void add_constraint(std::shared_ptr<Constraint> constraint);
+  TorqueLimits& torque_limits() { return *torque_limits_; }
+  JointLimits& joint_limits() { return *joint_limits_; }
+  ForceRegularization& force_regularization() { return *force_regularization_; }
+
+  /// update + solve.
+  const Solution& step(RefConstVector q, RefConstVector v);
+  /// Validates the state (throws std::invalid_argument) and computes the dynamics.
+  void update(RefConstVector q, RefConstVector v);
+  /// Builds and solves the QP at the last updated state.
+  const Solution& solve();
+
+  const Solution& solution() const { return solution_; }
+  const RobotState& state() const { return state_; }
+  const QpProblem& qp() const { return qp_; }
+  const Formulation& formulation() const { return *formulation_; }
+  /// Net force (3) or wrench (6) of a contact in the last solution.
+  VectorXd contact_force(const std::string& name) const;
+  /// Inequality rows active in the last solution, named by their blocks.
+  std::vector<ActiveConstraint> active_constraints() const;
+
+ private:
+  void finish_failed(SolveStatus status, const std::string& message);
+
+  RobotModel robot_;
+  ControllerSettings settings_;
+  RobotState state_;
+  ContactSet contacts_;
+  std::vector<std::shared_ptr<Task>> tasks_;  // user tasks then regularisation
+  std::vector<std::shared_ptr<Constraint>> constraints_;
+  std::shared_ptr<TorqueLimits> torque_limits_;
+  std::shared_ptr<JointLimits> joint_limits_;
+  std::shared_ptr<ForceRegularization> force_regularization_;
+  std::shared_ptr<AccelerationRegularization> acceleration_regularization_;
+  std::unique_ptr<Formulation> formulation_;
+  std::unique_ptr<QpSolver> solver_;
+  QpProblem qp_;
+  QpResult result_;
+  Solution solution_;
+  bool updated_ = false;
+};
+
+}  // namespace wbid

@@ -1,0 +1,68 @@
+#pragma once
+// Formulation: turns tasks, contacts and constraints into one dense QP.
+//  Full:    y = (q̈, τ, f); equalities M q̈ + h = Sᵀ τ + J_fᵀ f (nv rows) and the contacts' J q̈ = rhs.
+//  Reduced: y = (q̈, f); equalities: the floating-base rows of the dynamics (Newton–Euler, 6 rows;
+//           none for a fixed base) and the contacts. τ = M_j q̈ + h_j − J_fjᵀ f is substituted in
+//           every row that involves τ (torque tasks, torque limits) and recovered afterwards.
+// Both give the same solution: the reduced one is the full one with τ eliminated.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wbid/constraints/constraint.hpp"
+#include "wbid/contacts/contact.hpp"
+#include "wbid/solvers/qp_problem.hpp"
+#include "wbid/tasks/task.hpp"
+
+namespace wbid {
+
+enum class FormulationType { Full, Reduced };
+
+/// A named range of rows of the QP, for reports.
+struct RowBlock {
+  std::string name;
+  int start = 0, size = 0;
+  const Constraint* constraint = nullptr;  // source of inequality rows, if any
+  const Contact* contact = nullptr;
+};
+
+class Formulation {
+ public:
+  explicit Formulation(FormulationType type) : type_(type) {}
+  FormulationType type() const { return type_; }
+
+  /// Builds the QP for the current state (the contacts must be computed).
+  void build(const RobotState& state, const ContactSet& contacts,
+             const std::vector<std::shared_ptr<Task>>& tasks,
+             const std::vector<std::shared_ptr<Constraint>>& constraints, QpProblem& qp);
+  /// Splits the solution y into q̈, τ, f.
+  void recover(const VectorXd& y, const RobotState& state, const ContactSet& contacts,
+               VectorXd& qdd, VectorXd& tau, VectorXd& f) const;
+
+  int num_variables(const RobotModel& robot, int nf) const;
+  const std::vector<RowBlock>& equality_blocks() const { return eq_blocks_; }
+  const std::vector<RowBlock>& inequality_blocks() const { return in_blocks_; }
+
+  /// Weight of the actuated dynamics rows added to the cost of the full formulation: zero on the
+  /// feasible set, it makes the Hessian positive definite in τ (dual active-set solvers need it).
+  void set_dynamics_weight(double weight) { dynamics_weight_ = weight; }
+
+ private:
+  /// Writes rows (q̈, τ, f blocks) into the QP's variables; `offset` receives the constant
+  /// term that the τ substitution adds (rows · y + offset).
+  void map_rows(const LinearRows& rows, const RobotState& state, const ContactSet& contacts,
+                Eigen::Ref<MatrixXd> out, Eigen::Ref<VectorXd> offset);
+  void add_cost(const LinearRows& rows, double weight, const RobotState& state,
+                const ContactSet& contacts, QpProblem& qp);
+  void stack_force_jacobian(const RobotState& state, const ContactSet& contacts);
+
+  FormulationType type_;
+  double dynamics_weight_ = 1e-3;
+  LinearRows rows_;
+  MatrixXd mapped_, Jf_;
+  VectorXd offset_;
+  std::vector<LinearRows> constraint_rows_;
+  std::vector<RowBlock> eq_blocks_, in_blocks_;
+};
+
+}  // namespace wbid

@@ -1,0 +1,90 @@
+#pragma once
+// RobotModel: the constant description of a robot (a Pinocchio model and what wbid derives from it).
+//
+// Conventions are Pinocchio's:
+//   q = [p_base (world, 3), quat_base (x, y, z, w), joints (nq - 7)]          for a free-flyer,
+//   v = [v_base (base LOCAL frame, 3), omega_base (LOCAL, 3), joints (nv - 6)],
+// and q = joints, v = joint velocities for a fixed base. The actuated joints are all joints but
+// the free-flyer: tau has na = nv - 6 entries (nv for a fixed base), in the order of v.
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wbid/fwd.hpp"
+
+namespace pinocchio {
+template <typename, int, template <typename, int> class>
+struct ModelTpl;
+template <typename, int>
+struct JointCollectionDefaultTpl;
+using Model = ModelTpl<double, 0, JointCollectionDefaultTpl>;
+}  // namespace pinocchio
+
+namespace wbid {
+
+enum class BaseType { Fixed, FreeFlyer };
+
+class RobotModel {
+ public:
+  /// Parses a URDF file. `path` may be a `package://pkg/...` URI, resolved against
+  /// `package_dirs` (folders that contain `pkg`).
+  static RobotModel from_urdf(const std::string& path, BaseType base = BaseType::FreeFlyer,
+                              const std::vector<std::string>& package_dirs = {});
+  /// Parses URDF text (e.g. a cleaned URDF shared with a simulator).
+  static RobotModel from_urdf_string(const std::string& xml, BaseType base = BaseType::FreeFlyer);
+
+  /// Reads the SRDF's reference configurations ("standing", "half_sitting", ...).
+  void load_srdf(const std::string& path, const std::vector<std::string>& package_dirs = {});
+  VectorXd reference_configuration(const std::string& name) const;
+  std::vector<std::string> reference_configuration_names() const;
+
+  int nq() const { return nq_; }
+  int nv() const { return nv_; }
+  /// Number of actuated joint velocities (size of tau).
+  int na() const { return na_; }
+  /// Offset of the actuated velocities in v: 6 for a free-flyer, 0 for a fixed base.
+  int base_dofs() const { return nv_ - na_; }
+  bool floating_base() const { return nv_ != na_; }
+  double mass() const { return mass_; }
+  Vector3d gravity() const { return gravity_; }
+
+  /// Frame index by name; throws std::invalid_argument naming the close matches.
+  int frame_id(const std::string& name) const;
+  bool has_frame(const std::string& name) const;
+  std::vector<std::string> frame_names() const;
+  std::string frame_name(int id) const;
+  /// Names of the actuated joints' velocities, in the order of tau.
+  const std::vector<std::string>& actuated_joint_names() const { return actuated_names_; }
+  /// Index in tau (0..na-1) of a 1-DoF actuated joint; throws for an unknown name.
+  int actuated_index(const std::string& joint_name) const;
+
+  /// Limits of the actuated joints (size na). Missing URDF values are +-infinity.
+  const VectorXd& effort_limit() const { return effort_limit_; }
+  const VectorXd& velocity_limit() const { return velocity_limit_; }
+  const VectorXd& lower_position_limit() const { return lower_position_; }
+  const VectorXd& upper_position_limit() const { return upper_position_; }
+  /// Index in q of each actuated velocity's position, or -1 where the joint has nq != nv
+  /// (continuous joints): those have no position limit and no posture error.
+  const Eigen::VectorXi& actuated_position_index() const { return position_index_; }
+
+  VectorXd neutral_configuration() const;
+  /// Throws std::invalid_argument for a wrong size or non-finite entries (and a zero quaternion).
+  void check_configuration(RefConstVector q) const;
+  void check_velocity(RefConstVector v) const;
+  void check_torque(RefConstVector tau) const;
+
+  const pinocchio::Model& pinocchio_model() const { return *model_; }
+
+ private:
+  explicit RobotModel(std::shared_ptr<pinocchio::Model> model);
+  std::shared_ptr<pinocchio::Model> model_;
+  int nq_ = 0, nv_ = 0, na_ = 0;
+  double mass_ = 0;
+  Vector3d gravity_ = Vector3d::Zero();
+  std::vector<std::string> actuated_names_;
+  VectorXd effort_limit_, velocity_limit_, lower_position_, upper_position_;
+  Eigen::VectorXi position_index_;
+};
+
+}  // namespace wbid

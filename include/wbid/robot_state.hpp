@@ -1,0 +1,62 @@
+#pragma once
+// RobotState: the per-tick dynamics and kinematics of one robot (the workspace of a controller).
+// `update(q, v)` runs the Pinocchio algorithms once; tasks and contacts then read M, h, frame
+// Jacobians and drifts (J̇ q̇) from here. No allocation in `update` after construction.
+#include <memory>
+
+#include "wbid/fwd.hpp"
+#include "wbid/robot_model.hpp"
+
+namespace wbid {
+
+/// Axes in which a 6D quantity is expressed: WORLD-aligned axes at the frame origin
+/// (Pinocchio's LOCAL_WORLD_ALIGNED), or the frame's own LOCAL axes.
+enum class Axes { World, Local };
+
+class RobotState {
+ public:
+  explicit RobotState(const RobotModel& robot);
+  ~RobotState();
+  RobotState(RobotState&&) noexcept;
+  RobotState& operator=(RobotState&&) noexcept;
+
+  /// Validates (size, finiteness, unit quaternion to 1e-6 after normalisation) and computes
+  /// M, h, joint Jacobians, frame placements, drifts, CoM quantities.
+  void update(RefConstVector q, RefConstVector v);
+
+  const RobotModel& robot() const { return robot_; }
+  const VectorXd& q() const { return q_; }
+  const VectorXd& v() const { return v_; }
+  /// Joint-space inertia matrix (symmetric, nv x nv) and nonlinear effects h = C(q,v) v + g(q).
+  const MatrixXd& M() const { return M_; }
+  const VectorXd& h() const { return h_; }
+
+  /// World position and rotation (frame -> world) of a frame.
+  Vector3d frame_position(int frame) const;
+  Matrix3d frame_rotation(int frame) const;
+  /// 6 x nv Jacobian [linear; angular] at the frame origin, in the given axes.
+  void frame_jacobian(int frame, Axes axes, Eigen::Ref<MatrixXd> J) const;
+  /// Spatial velocity [linear; angular] of the frame origin in the given axes.
+  Vector6d frame_velocity(int frame, Axes axes) const;
+  /// J̇ q̇ of the frame origin: classical acceleration [linear; angular] at q̈ = 0.
+  Vector6d frame_drift(int frame, Axes axes) const;
+  /// Linear Jacobian (3 x nv, world axes) of a point fixed in a frame, at offset `point`
+  /// (frame's LOCAL coordinates) from the frame origin.
+  void point_jacobian(int frame, const Vector3d& point, Eigen::Ref<MatrixXd> J) const;
+
+  const Vector3d& com() const { return com_; }
+  const Vector3d& com_velocity() const { return vcom_; }
+  const Vector3d& com_drift() const { return acom_drift_; }
+  const Matrix3Xd& com_jacobian() const { return Jcom_; }
+
+ private:
+  struct Impl;
+  RobotModel robot_;
+  std::unique_ptr<Impl> impl_;
+  VectorXd q_, v_, h_;
+  MatrixXd M_;
+  Vector3d com_, vcom_, acom_drift_;
+  Matrix3Xd Jcom_;
+};
+
+}  // namespace wbid

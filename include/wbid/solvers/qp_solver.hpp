@@ -1,0 +1,24 @@
+#pragma once
+// QpSolver: one interface for the dense QP backends, chosen by name.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wbid/solvers/qp_problem.hpp"
+
+namespace wbid {
+
+class QpSolver {
+ public:
+  virtual ~QpSolver() = default;
+  virtual const char* name() const = 0;
+  /// Solves `qp` into `result`; never throws for a failed solve (see result.status).
+  virtual void solve(const QpProblem& qp, QpResult& result) = 0;
+};
+
+/// "eiquadprog" (Goldfarb–Idnani dual active set, allocation-free after sizing) or "proxqp"
+/// (ProxSuite's dense proximal ALM, warm-started from the previous solution).
+std::unique_ptr<QpSolver> make_solver(const std::string& name);
+std::vector<std::string> available_solvers();
+
+}  // namespace wbid

@@ -1,0 +1,44 @@
+#pragma once
+// FrameTask (task-space inverse dynamics) on a frame's pose, position or orientation:
+//   J q̈ + J̇ q̇ = ẍ_ref,  ẍ_ref = ẍ_des + Kp e + Kd (ẋ_des − ẋ),
+// with e = p_des − p (position) and e = log(R_des Rᵀ) (orientation, world axes), all expressed
+// in World axes (at the frame origin) or in the frame's Local axes. Rows: [linear; angular].
+#include <string>
+
+#include "wbid/robot_state.hpp"
+#include "wbid/tasks/tracking_task.hpp"
+
+namespace wbid {
+
+enum class FrameTaskType { Pose, Position, Orientation };
+
+class FrameTask : public TrackingTask {
+ public:
+  FrameTask(const RobotModel& robot, const std::string& frame, std::string name = "",
+            double weight = 1.0, FrameTaskType type = FrameTaskType::Pose, Axes axes = Axes::World);
+
+  /// Desired world placement; velocity and acceleration ([linear; angular], task axes) default 0.
+  void set_reference(const Vector3d& position, const Matrix3d& rotation);
+  void set_reference(const Vector3d& position, const Matrix3d& rotation, const Vector6d& velocity,
+                     const Vector6d& acceleration);
+  int frame_id() const { return frame_; }
+  FrameTaskType type() const { return type_; }
+  Axes axes() const { return axes_; }
+  const Vector3d& position_reference() const { return p_des_; }
+  const Matrix3d& rotation_reference() const { return R_des_; }
+  /// Last computed error [e_lin; e_ang] (task axes; the unused part is 0).
+  const Vector6d& error() const { return error_; }
+
+  void compute(const RobotState& state, const ContactSet& contacts, LinearRows& rows) override;
+
+ private:
+  int frame_;
+  FrameTaskType type_;
+  Axes axes_;
+  Vector3d p_des_ = Vector3d::Zero();
+  Matrix3d R_des_ = Matrix3d::Identity();
+  Vector6d v_des_ = Vector6d::Zero(), a_des_ = Vector6d::Zero(), error_ = Vector6d::Zero();
+  MatrixXd J_;
+};
+
+}  // namespace wbid

@@ -1,0 +1,34 @@
+#pragma once
+// Task: a weighted cost weight · ‖diag(mask) (A y − b)‖² on the control variables.
+#include <string>
+
+#include "wbid/fwd.hpp"
+#include "wbid/linear_rows.hpp"
+
+namespace wbid {
+
+class ContactSet;
+
+class Task {
+ public:
+  Task(std::string name, double weight);
+  virtual ~Task() = default;
+
+  const std::string& name() const { return name_; }
+  double weight() const { return weight_; }
+  void set_weight(double weight);
+  /// Number of rows.
+  virtual int dim() const = 0;
+  /// Fills `rows` (A, b) for the current state; masked rows are zeroed. Called once per tick.
+  virtual void compute(const RobotState& state, const ContactSet& contacts, LinearRows& rows) = 0;
+
+ private:
+  std::string name_;
+  double weight_;
+};
+
+/// Per-axis gains, references and masks are vectors of the task's dimension.
+void check_size(const char* what, Eigen::Index expected, Eigen::Index got);
+void check_finite(const char* what, const Eigen::Ref<const VectorXd>& x);
+
+}  // namespace wbid

@@ -1,0 +1,14 @@
+#pragma once
+// All of wbid's public API.
+#include "wbid/constraints/joint_limits.hpp"
+#include "wbid/constraints/torque_limits.hpp"
+#include "wbid/contacts/contact.hpp"
+#include "wbid/controller.hpp"
+#include "wbid/formulation.hpp"
+#include "wbid/robot_model.hpp"
+#include "wbid/robot_state.hpp"
+#include "wbid/solvers/qp_solver.hpp"
+#include "wbid/tasks/com_task.hpp"
+#include "wbid/tasks/frame_task.hpp"
+#include "wbid/tasks/posture_task.hpp"
+#include "wbid/tasks/regularization_tasks.hpp"

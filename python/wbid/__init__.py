@@ -1,0 +1,58 @@
+"""wbid: whole-body inverse dynamics for legged robots.
+
+A QP-based task-space inverse-dynamics controller: state tasks (CoM, frames, posture, forces),
+contacts and limits, then call ``Controller.step(q, v)`` once per control tick to get the joint
+torques. Conventions are Pinocchio's (q = [p, quat xyzw, joints], v = [v_base LOCAL,
+omega LOCAL, joints]).
+
+    import wbid
+    robot = wbid.load_robot("hyq")
+    controller = wbid.Controller(robot)
+    ...
+    solution = controller.step(q, v)
+    if solution.ok:
+        send(solution.tau)
+"""
+
+from ._wbid import (  # noqa: F401
+    ActiveConstraint,
+    Axes,
+    BaseType,
+    CoMForceTask,
+    CoMTask,
+    ConeApproximation,
+    Contact,
+    ContactForceTask,
+    Constraint,
+    Controller,
+    ControllerSettings,
+    ForceRegularization,
+    ForceWeighting,
+    FormulationType,
+    FrameTask,
+    FrameTaskType,
+    FrictionCone,
+    JointLimits,
+    JointLimitSettings,
+    PointContact,
+    PostureTask,
+    QpProblem,
+    QpResult,
+    QpSolver,
+    QpStatus,
+    RobotModel,
+    RobotState,
+    Solution,
+    SolveStatus,
+    SurfaceContact,
+    Task,
+    Timings,
+    TorqueLimits,
+    TorqueTask,
+    TrackingTask,
+    available_solvers,
+    make_solver,
+)
+from .loading import load_robot  # noqa: F401
+
+__version__ = "0.1.0"

@@ -1,0 +1,163 @@
+#include "wbid/formulation.hpp"
+
+#include "wbid/robot_state.hpp"
+
+namespace wbid {
+
+namespace {
+/// Column of the force variables in y.
+int force_offset(FormulationType type, const RobotModel& robot) {
+  return type == FormulationType::Full ? robot.nv() + robot.na() : robot.nv();
+}
+
+/// Grows a scratch matrix to at least `rows` x `cols` (allocates only when it grows).
+void reserve(MatrixXd& m, int rows, int cols) {
+  if (m.rows() < rows || m.cols() != cols) m.resize(std::max<int>(rows, m.rows()), cols);
+}
+void reserve(VectorXd& v, int rows) {
+  if (v.size() < rows) v.resize(rows);
+}
+}  // namespace
+
+int Formulation::num_variables(const RobotModel& robot, int nf) const {
+  return force_offset(type_, robot) + nf;
+}
+
+void Formulation::stack_force_jacobian(const RobotState& state, const ContactSet& contacts) {
+  Jf_.resize(contacts.nf(), state.robot().nv());
+  for (int i = 0; i < contacts.size(); ++i)
+    Jf_.middleRows(contacts.offset(i), contacts[i].force_dim()) = contacts[i].force_jacobian();
+}
+
+void Formulation::map_rows(const LinearRows& rows, const RobotState& state,
+                           const ContactSet& contacts, Eigen::Ref<MatrixXd> out,
+                           Eigen::Ref<VectorXd> offset) {
+  const RobotModel& robot = state.robot();
+  const int nv = robot.nv(), na = robot.na(), nf = contacts.nf();
+  const int f0 = force_offset(type_, robot);
+  out.setZero();
+  offset.setZero();
+  if (rows.has_qdd()) out.leftCols(nv) = rows.A_qdd;
+  if (rows.has_f()) out.middleCols(f0, nf) = rows.A_f;
+  if (!rows.has_tau()) return;
+  if (type_ == FormulationType::Full) {
+    out.middleCols(nv, na) = rows.A_tau;
+    return;
+  }
+  // Reduced: τ = M_j q̈ + h_j − J_fjᵀ f (the actuated rows of the dynamics).
+  out.leftCols(nv).noalias() += rows.A_tau * state.M().bottomRows(na);
+  if (nf > 0) out.middleCols(f0, nf).noalias() -= rows.A_tau * Jf_.rightCols(na).transpose();
+  offset.noalias() = rows.A_tau * state.h().tail(na);
+}
+
+void Formulation::add_cost(const LinearRows& rows, double weight, const RobotState& state,
+                           const ContactSet& contacts, QpProblem& qp) {
+  const int r = rows.rows(), n = qp.n();
+  if (r == 0 || weight == 0.0) return;
+  reserve(mapped_, r, n);
+  reserve(offset_, r);
+  auto A = mapped_.topRows(r);
+  auto c = offset_.head(r);
+  map_rows(rows, state, contacts, A, c);
+  // weight ‖A y + c − b‖² = yᵀ (w AᵀA) y + 2 w (c − b)ᵀ A y + const, halved for ½ yᵀ H y + gᵀ y.
+  c -= rows.b();
+  qp.H.selfadjointView<Eigen::Lower>().rankUpdate(A.transpose(), 2.0 * weight);
+  qp.g.noalias() += 2.0 * weight * A.transpose() * c;
+}
+
+void Formulation::build(const RobotState& state, const ContactSet& contacts,
+                        const std::vector<std::shared_ptr<Task>>& tasks,
+                        const std::vector<std::shared_ptr<Constraint>>& constraints, QpProblem& qp) {
+  const RobotModel& robot = state.robot();
+  const int nv = robot.nv(), na = robot.na(), nb = robot.base_dofs(), nf = contacts.nf();
+  const int f0 = force_offset(type_, robot);
+  const int n = f0 + nf;
+  stack_force_jacobian(state, contacts);
+
+  // Constraint rows first: their sizes give the number of inequalities.
+  if (constraint_rows_.size() < constraints.size()) constraint_rows_.resize(constraints.size());
+  int n_in = 0;
+  for (size_t i = 0; i < constraints.size(); ++i) {
+    if (!constraints[i]->enabled()) continue;
+    constraints[i]->compute(state, contacts, constraint_rows_[i]);
+    n_in += constraint_rows_[i].rows();
+  }
+  for (int i = 0; i < contacts.size(); ++i) n_in += contacts[i].inequality_rows();
+  const int n_dyn = type_ == FormulationType::Full ? nv : nb;
+  qp.resize(n, n_dyn + contacts.motion_rows(), n_in);
+
+  // Costs.
+  for (const auto& task : tasks) {
+    task->compute(state, contacts, rows_);
+    add_cost(rows_, task->weight(), state, contacts, qp);
+  }
+  if (type_ == FormulationType::Full && na > 0 && dynamics_weight_ > 0) {
+    rows_.resize(na, nv, na, nf);
+    rows_.A_qdd = state.M().bottomRows(na);
+    rows_.A_tau.setIdentity();
+    rows_.A_tau *= -1.0;
+    if (nf > 0) rows_.A_f = -Jf_.rightCols(na).transpose();
+    rows_.set_target(-state.h().tail(na));
+    add_cost(rows_, dynamics_weight_, state, contacts, qp);
+  }
+  qp.H.triangularView<Eigen::StrictlyUpper>() = qp.H.transpose();
+
+  // Equalities: dynamics, then contacts.
+  eq_blocks_.clear();
+  eq_blocks_.push_back({"dynamics", 0, n_dyn});
+  // M q̈ − Sᵀ τ − J_fᵀ f = −h, all rows (full) or the base rows (reduced).
+  qp.A.block(0, 0, n_dyn, nv) = state.M().topRows(n_dyn);
+  if (nf > 0) qp.A.block(0, f0, n_dyn, nf) = -Jf_.leftCols(n_dyn).transpose();
+  if (type_ == FormulationType::Full) qp.A.block(nb, nv, na, na).diagonal().setConstant(-1.0);
+  qp.b.head(n_dyn) = -state.h().head(n_dyn);
+  int row = n_dyn;
+  for (int i = 0; i < contacts.size(); ++i) {
+    const Contact& c = contacts[i];
+    eq_blocks_.push_back({"contact:" + c.name(), row, c.motion_dim(), nullptr, &c});
+    qp.A.block(row, 0, c.motion_dim(), nv) = c.motion_jacobian();
+    qp.b.segment(row, c.motion_dim()) = c.motion_rhs();
+    row += c.motion_dim();
+  }
+
+  // Inequalities: constraints, then friction cones.
+  in_blocks_.clear();
+  row = 0;
+  for (size_t i = 0; i < constraints.size(); ++i) {
+    if (!constraints[i]->enabled()) continue;
+    const LinearRows& rows = constraint_rows_[i];
+    const int r = rows.rows();
+    in_blocks_.push_back({constraints[i]->name(), row, r, constraints[i].get()});
+    reserve(offset_, r);
+    auto c = offset_.head(r);
+    map_rows(rows, state, contacts, qp.C.middleRows(row, r), c);
+    qp.l.segment(row, r) = rows.lower - c;
+    qp.u.segment(row, r) = rows.upper - c;
+    row += r;
+  }
+  for (int i = 0; i < contacts.size(); ++i) {
+    const Contact& c = contacts[i];
+    const int r = c.inequality_rows();
+    in_blocks_.push_back({"friction:" + c.name(), row, r, nullptr, &c});
+    c.inequalities(qp.C.block(row, f0 + contacts.offset(i), r, c.force_dim()), qp.l.segment(row, r),
+                   qp.u.segment(row, r));
+    row += r;
+  }
+}
+
+void Formulation::recover(const VectorXd& y, const RobotState& state, const ContactSet& contacts,
+                          VectorXd& qdd, VectorXd& tau, VectorXd& f) const {
+  const RobotModel& robot = state.robot();
+  const int nv = robot.nv(), na = robot.na(), nf = contacts.nf();
+  const int f0 = force_offset(type_, robot);
+  qdd = y.head(nv);
+  f = y.segment(f0, nf);
+  if (type_ == FormulationType::Full) {
+    tau = y.segment(nv, na);
+  } else {
+    tau.noalias() = state.M().bottomRows(na) * qdd;
+    tau += state.h().tail(na);
+    if (nf > 0) tau.noalias() -= Jf_.rightCols(na).transpose() * f;
+  }
+}
+
+}  // namespace wbid

@@ -1,0 +1,113 @@
+#include "wbid/robot_state.hpp"
+
+#include <stdexcept>
+
+#include <pinocchio/algorithm/center-of-mass.hpp>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/multibody/data.hpp>
+#include <pinocchio/multibody/model.hpp>
+
+namespace wbid {
+
+struct RobotState::Impl {
+  explicit Impl(const pinocchio::Model& model) : data(model), zero(VectorXd::Zero(model.nv)) {}
+  pinocchio::Data data;
+  VectorXd zero;
+  mutable Matrix6Xd J6;  // scratch for frame Jacobians
+};
+
+RobotState::RobotState(const RobotModel& robot)
+    : robot_(robot), impl_(std::make_unique<Impl>(robot.pinocchio_model())) {
+  const int nv = robot.nv();
+  q_ = robot.neutral_configuration();
+  v_.setZero(nv);
+  h_.setZero(nv);
+  M_.setZero(nv, nv);
+  Jcom_.setZero(3, nv);
+  impl_->J6.setZero(6, nv);
+  com_.setZero();
+  vcom_.setZero();
+  acom_drift_.setZero();
+}
+
+RobotState::~RobotState() = default;
+RobotState::RobotState(RobotState&&) noexcept = default;
+RobotState& RobotState::operator=(RobotState&&) noexcept = default;
+
+void RobotState::update(RefConstVector q, RefConstVector v) {
+  robot_.check_configuration(q);
+  robot_.check_velocity(v);
+  q_ = q;
+  v_ = v;
+  if (robot_.floating_base()) {
+    const double norm = q_.segment<4>(3).norm();
+    if (std::abs(norm - 1.0) > 1e-3)
+      throw std::invalid_argument("wbid: the base quaternion q[3:7] has norm " + std::to_string(norm) +
+                                  ", expected 1");
+    q_.segment<4>(3) /= norm;
+  }
+  const auto& model = robot_.pinocchio_model();
+  auto& data = impl_->data;
+  pinocchio::crba(model, data, q_, pinocchio::Convention::WORLD);
+  M_ = data.M;
+  M_.triangularView<Eigen::StrictlyLower>() = M_.transpose().triangularView<Eigen::StrictlyLower>();
+  h_ = pinocchio::nonLinearEffects(model, data, q_, v_);
+  // One kinematics pass at q̈ = 0: placements, velocities and the drift accelerations J̇ q̇.
+  pinocchio::forwardKinematics(model, data, q_, v_, impl_->zero);
+  pinocchio::computeJointJacobians(model, data);
+  pinocchio::updateFramePlacements(model, data);
+  // CoM, its velocity and drift from the kinematics above; Jcom from the joint Jacobians.
+  pinocchio::centerOfMass(model, data, pinocchio::ACCELERATION, true);
+  com_ = data.com[0];
+  vcom_ = data.vcom[0];
+  acom_drift_ = data.acom[0];
+  Jcom_ = pinocchio::jacobianCenterOfMass(model, data, false);
+}
+
+Vector3d RobotState::frame_position(int frame) const { return impl_->data.oMf[frame].translation(); }
+Matrix3d RobotState::frame_rotation(int frame) const { return impl_->data.oMf[frame].rotation(); }
+
+namespace {
+pinocchio::ReferenceFrame to_pinocchio(Axes axes) {
+  return axes == Axes::World ? pinocchio::LOCAL_WORLD_ALIGNED : pinocchio::LOCAL;
+}
+}  // namespace
+
+void RobotState::frame_jacobian(int frame, Axes axes, Eigen::Ref<MatrixXd> J) const {
+  auto& J6 = impl_->J6;
+  J6.setZero();
+  pinocchio::getFrameJacobian(robot_.pinocchio_model(), impl_->data,
+                              static_cast<pinocchio::FrameIndex>(frame), to_pinocchio(axes), J6);
+  J = J6;
+}
+
+Vector6d RobotState::frame_velocity(int frame, Axes axes) const {
+  return pinocchio::getFrameVelocity(robot_.pinocchio_model(), impl_->data,
+                                     static_cast<pinocchio::FrameIndex>(frame), to_pinocchio(axes))
+      .toVector();
+}
+
+Vector6d RobotState::frame_drift(int frame, Axes axes) const {
+  return pinocchio::getFrameClassicalAcceleration(robot_.pinocchio_model(), impl_->data,
+                                                  static_cast<pinocchio::FrameIndex>(frame),
+                                                  to_pinocchio(axes))
+      .toVector();
+}
+
+void RobotState::point_jacobian(int frame, const Vector3d& point, Eigen::Ref<MatrixXd> J) const {
+  auto& J6 = impl_->J6;
+  J6.setZero();
+  pinocchio::getFrameJacobian(robot_.pinocchio_model(), impl_->data,
+                              static_cast<pinocchio::FrameIndex>(frame),
+                              pinocchio::LOCAL_WORLD_ALIGNED, J6);
+  // v_p = v_o + ω × r  with r the offset in world axes.
+  const Vector3d r = impl_->data.oMf[frame].rotation() * point;
+  J = J6.topRows<3>();
+  for (int c = 0; c < J6.cols(); ++c) J.col(c) += J6.col(c).tail<3>().cross(r);
+}
+
+}  // namespace wbid

@@ -1,0 +1,101 @@
+#include "wbid/tasks/regularization_tasks.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <stdexcept>
+
+#include "wbid/contacts/contact.hpp"
+#include "wbid/robot_state.hpp"
+
+namespace wbid {
+
+ContactForceTask::ContactForceTask(std::string contact, int dim, std::string name, double weight)
+    : Task(name.empty() ? "force:" + contact : std::move(name), weight),
+      contact_(std::move(contact)),
+      dim_(dim),
+      f_des_(VectorXd::Zero(dim)) {
+  if (dim != 3 && dim != 6) throw std::invalid_argument("wbid: a contact force has 3 or 6 entries");
+}
+
+void ContactForceTask::set_reference(const Eigen::Ref<const VectorXd>& force) {
+  check_size("contact force reference", dim_, force.size());
+  check_finite("contact force reference", force);
+  f_des_ = force;
+}
+
+void ContactForceTask::compute(const RobotState&, const ContactSet& contacts, LinearRows& rows) {
+  rows.resize(dim_, 0, 0, contacts.nf());
+  rows.set_target(f_des_);
+  const int i = contacts.index(contact_);
+  if (i < 0) {  // contact not active: the force is not a variable, the task is void
+    rows.lower.setZero();
+    rows.upper.setZero();
+    return;
+  }
+  if (contacts[i].net_force_dim() != dim_)
+    throw std::invalid_argument("wbid: task '" + name() + "' has " + std::to_string(dim_) +
+                                " rows but contact '" + contact_ + "' has a net force of size " +
+                                std::to_string(contacts[i].net_force_dim()));
+  rows.A_f.middleCols(contacts.offset(i), contacts[i].force_dim()) = contacts[i].net_force_map();
+}
+
+TorqueTask::TorqueTask(int na, std::string name, double weight)
+    : Task(std::move(name), weight), tau_des_(VectorXd::Zero(na)) {}
+
+void TorqueTask::set_reference(const Eigen::Ref<const VectorXd>& tau) {
+  check_size("torque reference", tau_des_.size(), tau.size());
+  check_finite("torque reference", tau);
+  tau_des_ = tau;
+}
+
+void TorqueTask::compute(const RobotState&, const ContactSet&, LinearRows& rows) {
+  const int na = static_cast<int>(tau_des_.size());
+  rows.resize(na, 0, na, 0);
+  rows.A_tau.setIdentity();
+  rows.set_target(tau_des_);
+}
+
+AccelerationRegularization::AccelerationRegularization(int nv, std::string name, double weight)
+    : Task(std::move(name), weight), nv_(nv) {}
+
+void AccelerationRegularization::compute(const RobotState&, const ContactSet&, LinearRows& rows) {
+  rows.resize(nv_, nv_, 0, 0);
+  rows.A_qdd.setIdentity();
+  rows.lower.setZero();
+  rows.upper.setZero();
+}
+
+ForceRegularization::ForceRegularization(std::string name, double weight)
+    : Task(std::move(name), weight) {}
+
+void ForceRegularization::set_weighting(ForceWeighting weighting) { weighting_ = weighting; }
+
+void ForceRegularization::set_matrix(const Matrix3d& W) {
+  if (!W.allFinite() || (W - W.transpose()).norm() > 1e-9 * (1 + W.norm()))
+    throw std::invalid_argument("wbid: the force weighting matrix must be finite and symmetric");
+  Eigen::SelfAdjointEigenSolver<Matrix3d> eig(W);
+  if (eig.eigenvalues().minCoeff() < -1e-12)
+    throw std::invalid_argument("wbid: the force weighting matrix must be positive semi-definite");
+  // fᵀ W f = ‖W^½ f‖².
+  sqrtW_ = eig.operatorSqrt();
+  weighting_ = ForceWeighting::Matrix;
+}
+
+void ForceRegularization::compute(const RobotState& state, const ContactSet& contacts,
+                                  LinearRows& rows) {
+  const int nf = contacts.nf();
+  if (weighting_ == ForceWeighting::MinimizeTorques) {
+    const int na = state.robot().na();
+    dim_ = na;
+    rows.resize(na, 0, na, 0);
+    rows.A_tau.setIdentity();
+  } else {
+    dim_ = nf;
+    rows.resize(nf, 0, 0, nf);
+    const Matrix3d S = weighting_ == ForceWeighting::Matrix ? sqrtW_ : Matrix3d::Identity();
+    for (int k = 0; k < nf / 3; ++k) rows.A_f.block<3, 3>(3 * k, 3 * k) = S;
+  }
+  rows.lower.setZero();
+  rows.upper.setZero();
+}
+
+}  // namespace wbid

@@ -1,0 +1,85 @@
+// Both QP backends against a closed-form KKT solution, and against each other.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "wbid/solvers/qp_solver.hpp"
+
+using namespace wbid;
+
+namespace {
+QpProblem random_qp(int n, int n_eq, int n_in, unsigned seed) {
+  std::srand(seed);
+  QpProblem qp;
+  qp.resize(n, n_eq, n_in);
+  const MatrixXd R = MatrixXd::Random(n, n);
+  qp.H = R * R.transpose() + 0.1 * MatrixXd::Identity(n, n);
+  qp.g = VectorXd::Random(n);
+  qp.A = MatrixXd::Random(n_eq, n);
+  qp.b = VectorXd::Random(n_eq);
+  qp.C = MatrixXd::Random(n_in, n);
+  qp.l = -VectorXd::Random(n_in).cwiseAbs() * 0.5;  // 0 is feasible for C y only if A allows it
+  qp.u = VectorXd::Random(n_in).cwiseAbs() * 0.5;
+  return qp;
+}
+}  // namespace
+
+TEST(QpSolvers, EqualityConstrainedMatchesKkt) {
+  for (const auto& name : available_solvers()) {
+    for (unsigned seed = 1; seed <= 5; ++seed) {
+      QpProblem qp = random_qp(12, 4, 0, seed);
+      // KKT: [H Aᵀ; A 0] [y; λ] = [−g; b].
+      MatrixXd K = MatrixXd::Zero(16, 16);
+      K.topLeftCorner(12, 12) = qp.H;
+      K.topRightCorner(12, 4) = qp.A.transpose();
+      K.bottomLeftCorner(4, 12) = qp.A;
+      VectorXd rhs(16);
+      rhs << -qp.g, qp.b;
+      const VectorXd y_ref = K.fullPivLu().solve(rhs).head(12);
+      auto solver = make_solver(name);
+      QpResult res;
+      solver->solve(qp, res);
+      ASSERT_EQ(res.status, QpStatus::Solved) << name;
+      EXPECT_LT((res.y - y_ref).norm(), 1e-7 * (1 + y_ref.norm())) << name << " seed " << seed;
+    }
+  }
+}
+
+TEST(QpSolvers, BackendsAgreeWithInequalities) {
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    QpProblem qp = random_qp(15, 3, 20, 100 + seed);
+    qp.b.setZero();  // y = 0 is feasible (l < 0 < u)
+    QpResult a, b;
+    make_solver("eiquadprog")->solve(qp, a);
+    make_solver("proxqp")->solve(qp, b);
+    ASSERT_EQ(a.status, QpStatus::Solved);
+    ASSERT_EQ(b.status, QpStatus::Solved);
+    EXPECT_LT((a.y - b.y).norm(), 1e-6 * (1 + a.y.norm())) << "seed " << seed;
+    // Constraints hold, and an active row sits on its bound.
+    const VectorXd c = qp.C * a.y;
+    EXPECT_LT((qp.A * a.y - qp.b).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_GE((c - qp.l).minCoeff(), -1e-9);
+    EXPECT_GE((qp.u - c).minCoeff(), -1e-9);
+    for (int i = 0; i < qp.n_in(); ++i) {
+      if (a.active[i] > 0) EXPECT_NEAR(c[i], qp.u[i], 1e-9);
+      if (a.active[i] < 0) EXPECT_NEAR(c[i], qp.l[i], 1e-9);
+      EXPECT_EQ(a.active[i], b.active[i]) << "row " << i << " seed " << seed;
+    }
+  }
+}
+
+TEST(QpSolvers, InfeasibleIsReported) {
+  for (const auto& name : available_solvers()) {
+    QpProblem qp;
+    qp.resize(2, 0, 2);
+    qp.H.setIdentity();
+    qp.C << 1, 0, 1, 0;
+    qp.l << 1, -kInfinity;
+    qp.u << kInfinity, 0;  // y0 >= 1 and y0 <= 0
+    QpResult res;
+    make_solver(name)->solve(qp, res);
+    EXPECT_NE(res.status, QpStatus::Solved) << name;
+  }
+}
+
+TEST(QpSolvers, UnknownNameThrows) { EXPECT_THROW(make_solver("nope"), std::invalid_argument); }
