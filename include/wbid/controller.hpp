@@ -22,7 +22,9 @@ struct ControllerSettings {
   /// Weight of ‖q̈‖² (0 disables; needs tasks on every direction then).
   double acceleration_regularization = 1e-6;
   /// Weight and kind of the force regularisation fᵀ W f (0 disables).
-  double force_regularization = 1e-5;
+  // 1e-7 per N²: enough to fix the internal forces, small enough that the bias it puts on a
+  // CoM task (weight 1, m/s²) stays below 1e-3 m/s² for an 80 kg robot.
+  double force_regularization = 1e-7;
   ForceWeighting force_weighting = ForceWeighting::Identity;
   bool torque_limits = true;
   JointLimitSettings joint_limits;

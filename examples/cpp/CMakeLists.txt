@@ -1,0 +1,8 @@
+# A C++ program using wbid through find_package. Configure with the prefixes that
+# `python -m wbid --cmake-prefix-path` prints (wbid's package and its dependencies):
+#   cmake -S examples/cpp -B build/example -DCMAKE_PREFIX_PATH="$(python -m wbid --cmake-prefix-path)"
+cmake_minimum_required(VERSION 3.22)
+project(wbid_example LANGUAGES CXX)
+find_package(wbid REQUIRED)
+add_executable(stand_hyq stand_hyq.cpp)
+target_link_libraries(stand_hyq PRIVATE wbid::wbid)

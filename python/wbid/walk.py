@@ -1,0 +1,707 @@
+"""Static walk (crawl) and standing balance of a quadruped in MuJoCo with the wbid controller.
+
+:class:`WalkController` wraps a :class:`wbid.Controller` with the tasks of a crawl:
+
+* CoM task (acceleration level :class:`wbid.CoMTask`, or force level :class:`wbid.CoMForceTask`),
+* trunk orientation (:class:`wbid.FrameTask`, Orientation type, yaw follows the gait heading),
+* swing-foot position (:class:`wbid.FrameTask`, Position type) for the swinging foot only,
+* posture (:class:`wbid.PostureTask`, the standing configuration, low weight),
+* one :class:`wbid.PointContact` per stance foot, linearised friction cone (inner pyramid,
+  μ = ``config.friction``), normal force in ``[0, load · f_nominal]``, and torque limits.
+
+Contact switching (per tick, from the planner's :class:`~wbid.gait.GaitReference`):
+
+* "unload": the stepping foot's maximum normal force is ``load · f_nominal`` (``load`` ramps
+  smoothly 1 → 0), so its force goes to zero before the contact is removed (no torque jump);
+* lift-off (first tick of "swing"): the contact is removed and the swing task added;
+* touchdown: :func:`run_walk` reports it to the planner as soon as the simulator sees the swinging
+  foot touch the ground in the second half of the swing (early touchdown, the plan is shifted),
+  otherwise it happens at the planned end of the swing; the swing task is removed and the
+  contact added back, its maximum normal force ramping 0 → f_nominal during "load".
+
+:func:`run_walk` runs the simulator loop at the simulator's rate (1 kHz): state from the sim →
+controller → ``sim.step(tau)``. When the QP fails (``sol.ok`` False) the failure is counted and
+the torques of the previous tick are sent again (zeros if the very first solve fails).
+All metrics of the summary are measured on the *simulator* state (feet positions and contact
+forces from MuJoCo, the CoM from the simulated configuration), not on the controller's output.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import pathlib
+import time
+from typing import Any, Callable, Optional, Sequence
+
+import numpy as np
+
+from .gait import CrawlParams, CrawlPlanner, GaitReference, smooth_ramp
+from .robots import ControllerGains, RobotConfig, load_config, reference_configuration
+
+__all__ = [
+    "WalkController",
+    "WalkResult",
+    "StandResult",
+    "crawl_params",
+    "run_walk",
+    "run_stand",
+    "format_summary",
+]
+
+GRAVITY = 9.81
+
+
+def _rot_z(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _formulation(name):
+    import wbid
+
+    if isinstance(name, wbid.FormulationType):
+        return name
+    key = str(name).lower()
+    table = {"reduced": wbid.FormulationType.Reduced, "full": wbid.FormulationType.Full}
+    if key not in table:
+        raise ValueError(f"unknown formulation {name!r} (reduced | full)")
+    return table[key]
+
+
+class WalkController:
+    """Whole-body controller of a crawling (or standing) quadruped.
+
+    Args:
+        config: robot configuration (or bundled name).
+        sim_urdf_text: the cleaned URDF text the simulator uses (``sim.urdf_text``); by default
+            ``config.urdf_text()`` (the same text).
+        formulation: "reduced" | "full" (or a :class:`wbid.FormulationType`).
+        solver: "eiquadprog" | "proxqp".
+        com_level: "acceleration" (CoMTask) or "force" (CoMForceTask).
+        gains: task weights and gains (default ``config.controller``).
+        force_regularization: weight of the contact-force regularisation.
+        f_nominal: maximum normal force of a fully loaded foot (N); default m·g.
+        torque_limits: enforce the URDF effort limits in the QP.
+
+    Usage: :meth:`start` once with the initial state, then per tick :meth:`set_reference` with
+    the planner's reference and :meth:`step` (or :meth:`control`, both at once).
+    """
+
+    def __init__(
+        self,
+        config: RobotConfig | str,
+        sim_urdf_text: Optional[str] = None,
+        formulation="reduced",
+        solver: str = "eiquadprog",
+        com_level: str = "acceleration",
+        gains: Optional[ControllerGains] = None,
+        force_regularization: float = 1e-6,
+        f_nominal: Optional[float] = None,
+        torque_limits: bool = True,
+    ):
+        import wbid
+
+        self.config = load_config(config) if isinstance(config, str) else config
+        self.urdf_text = sim_urdf_text if sim_urdf_text is not None else self.config.urdf_text()
+        self.robot = wbid.RobotModel.from_urdf_string(self.urdf_text, wbid.BaseType.FreeFlyer)
+        self.gains = gains if gains is not None else self.config.controller
+        if com_level not in ("acceleration", "force"):
+            raise ValueError(f"com_level must be 'acceleration' or 'force', got {com_level!r}")
+        self.com_level = com_level
+
+        settings = wbid.ControllerSettings()
+        settings.formulation = _formulation(formulation)
+        settings.solver = solver
+        settings.force_regularization = force_regularization
+        settings.torque_limits = torque_limits
+        self.settings = settings
+        self.ctrl = wbid.Controller(self.robot, settings)
+
+        g = self.gains
+        self.mass = float(self.robot.mass)
+        self.f_nominal = float(f_nominal) if f_nominal is not None else self.mass * GRAVITY
+        self.feet: tuple[str, ...] = tuple(self.config.foot_frames)
+        self.foot_ids = {f: self.robot.frame_id(f) for f in self.feet}
+        self.mu = float(self.config.friction)
+
+        if com_level == "acceleration":
+            self.com_task = wbid.CoMTask(name="com", weight=g.w_com, kp=g.kp_com, kd=g.kd_com)
+        else:
+            self.com_task = wbid.CoMForceTask(name="com", weight=g.w_com, kp=g.kp_com, kd=g.kd_com)
+        self.trunk_task = wbid.FrameTask(
+            self.robot, self.config.trunk_link, name="trunk", weight=g.w_trunk,
+            type=wbid.FrameTaskType.Orientation, kp=g.kp_trunk, kd=g.kd_trunk,
+        )
+        self.trunk_id = self.robot.frame_id(self.config.trunk_link)
+        self.posture_task = wbid.PostureTask(
+            self.robot, name="posture", weight=g.w_posture, kp=g.kp_posture, kd=g.kd_posture
+        )
+        self.swing_tasks = {
+            f: wbid.FrameTask(
+                self.robot, f, name=f"swing_{f}", weight=g.w_swing,
+                type=wbid.FrameTaskType.Position, kp=g.kp_swing, kd=g.kd_swing,
+            )
+            for f in self.feet
+        }
+        self.contacts = {f: self._make_contact(f) for f in self.feet}
+
+        self.started = False
+        self.trunk_rotation0 = np.eye(3)
+        self.heading0 = 0.0
+        self.tau_prev = np.zeros(self.robot.na)
+        self.failures = 0
+        self.solution = None
+
+    # ------------------------------------------------------------------ setup
+    def _make_contact(self, foot: str):
+        import wbid
+
+        c = wbid.PointContact(self.robot, foot, name=foot, mu=self.mu)
+        c.friction_cone = wbid.FrictionCone(self.mu, 4, wbid.ConeApproximation.Inner)
+        c.set_normal_force_bounds(0.0, self.f_nominal)
+        return c
+
+    def start(self, q: np.ndarray, v: np.ndarray, q_posture: Optional[np.ndarray] = None,
+              heading0: float = 0.0) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Adds the tasks and all four contacts at state (q, v); holds the current CoM and trunk
+        orientation. The posture reference is ``q_posture`` (default q).
+
+        Returns (CoM, foot positions) at q.
+        """
+        ctrl = self.ctrl
+        ctrl.update(q, v)
+        st = ctrl.state
+        com = np.array(st.com)
+        feet = {f: np.array(st.frame_position(i)) for f, i in self.foot_ids.items()}
+        self.trunk_rotation0 = np.array(st.frame_rotation(self.trunk_id))
+        self.heading0 = float(heading0)
+        for f in self.feet:
+            if not ctrl.has_contact(f):
+                ctrl.add_contact(self.contacts[f])
+            self.contacts[f].set_normal_force_bounds(0.0, self.f_nominal)
+            self.contacts[f].set_reference(feet[f])
+        for task in (self.com_task, self.trunk_task, self.posture_task):
+            if not ctrl.has_task(task.name):
+                ctrl.add_task(task)
+        self.com_task.set_reference(com, np.zeros(3), np.zeros(3))
+        self.trunk_task.set_reference(np.zeros(3), self.trunk_rotation0)
+        self.posture_task.set_reference_from_configuration(np.asarray(q if q_posture is None else q_posture))
+        self.started = True
+        return com, feet
+
+    # ------------------------------------------------------------------ per tick
+    def in_swing(self, foot: str) -> bool:
+        return self.ctrl.has_task(f"swing_{foot}")
+
+    def lift_off(self, foot: str) -> None:
+        """Removes the contact of ``foot`` and adds its swing task (no-op if already swinging)."""
+        if self.ctrl.has_contact(foot):
+            self.ctrl.remove_contact(foot)
+        task = self.swing_tasks[foot]
+        if not self.ctrl.has_task(task.name):
+            self.ctrl.add_task(task)
+
+    def touch_down(self, foot: str, position: Optional[np.ndarray] = None, load: float = 0.0) -> None:
+        """Removes the swing task of ``foot`` and adds its contact back (max normal force
+        ``load · f_nominal``); the contact's drift reference is ``position`` (default: where
+        the foot is at the next step)."""
+        name = self.swing_tasks[foot].name
+        if self.ctrl.has_task(name):
+            self.ctrl.remove_task(name)
+        c = self.contacts[foot]
+        if not self.ctrl.has_contact(foot):
+            if position is not None:
+                c.set_reference(np.asarray(position, dtype=float))
+            c.set_normal_force_bounds(0.0, max(0.0, load) * self.f_nominal)
+            self.ctrl.add_contact(c)
+
+    def set_reference(self, ref: GaitReference, com_offset=None) -> None:
+        """Task references and contact switches from a planner reference.
+
+        ``com_offset``: optional (pos, vel, acc) added to the CoM reference.
+        """
+        cp, cv, ca = ref.com_pos, ref.com_vel, ref.com_acc
+        if com_offset is not None:
+            cp, cv, ca = cp + com_offset[0], cv + com_offset[1], ca + com_offset[2]
+        self.com_task.set_reference(np.asarray(cp, float), np.asarray(cv, float), np.asarray(ca, float))
+        dpsi = ref.heading - self.heading0
+        R = _rot_z(dpsi) @ self.trunk_rotation0
+        self.trunk_task.set_reference(
+            np.zeros(3), R,
+            np.array([0, 0, 0, 0, 0, ref.heading_vel], dtype=float),
+            np.array([0, 0, 0, 0, 0, ref.heading_acc], dtype=float),
+        )
+        for f in self.feet:
+            if f in ref.stance:
+                if self.in_swing(f) or not self.ctrl.has_contact(f):
+                    self.touch_down(f, load=ref.load[f])
+                self.contacts[f].set_normal_force_bounds(0.0, max(0.0, min(1.0, ref.load[f])) * self.f_nominal)
+            else:
+                if not self.in_swing(f):
+                    self.lift_off(f)
+                if ref.swing_foot == f and ref.swing_pos is not None:
+                    z3 = np.zeros(3)
+                    self.swing_tasks[f].set_reference(
+                        np.asarray(ref.swing_pos, float), None,
+                        np.concatenate([ref.swing_vel, z3]), np.concatenate([ref.swing_acc, z3]),
+                    )
+
+    def step(self, q: np.ndarray, v: np.ndarray):
+        """Solves the QP at (q, v). Returns (tau to send, solution); on a failed QP the previous
+        torques are returned and ``failures`` is incremented."""
+        sol = self.ctrl.step(q, v)
+        self.solution = sol
+        if sol.ok:
+            self.tau_prev = np.array(sol.tau)
+        else:
+            self.failures += 1
+        return self.tau_prev.copy(), sol
+
+    def control(self, q, v, ref: GaitReference, com_offset=None):
+        """:meth:`set_reference` then :meth:`step`."""
+        self.set_reference(ref, com_offset)
+        return self.step(q, v)
+
+
+# ------------------------------------------------------------------------------------------------
+# Results
+# ------------------------------------------------------------------------------------------------
+
+
+@dataclasses.dataclass
+class WalkResult:
+    """Logs and summary of one :func:`run_walk`.
+
+    ``logs`` (numpy arrays, one row per control tick): t, com, com_ref, com_vel, base_pos,
+    base_height, feet (n, 4, 3, sim sites), swing_ref (n, 3, NaN when no swing), swing_foot
+    (index in ``feet_names`` or -1), stance (n, 4, planned), contact (n, 4, sim),
+    forces (n, 4, 3, sim, ground on foot), tau (n, na, sent), qp_ok (n), step_time (n, µs),
+    support (list of (k, 2) support polygons, one per phase, with their start times in
+    ``support_t``).
+    """
+
+    robot: str
+    formulation: str
+    solver: str
+    com_level: str
+    params: CrawlParams
+    feet_names: tuple
+    effort_limit: np.ndarray
+    logs: dict
+    summary: dict
+    video_path: Optional[pathlib.Path] = None
+
+    @property
+    def ok(self) -> bool:
+        return not self.summary["fell"] and self.summary["qp_failures"] == 0
+
+    def format_summary(self) -> str:
+        return format_summary(self.summary, title=f"{self.robot} walk ({self.formulation}, "
+                              f"{self.solver}, CoM {self.com_level})")
+
+
+@dataclasses.dataclass
+class StandResult:
+    robot: str
+    logs: dict
+    summary: dict
+
+    def format_summary(self) -> str:
+        return format_summary(self.summary, title=f"{self.robot} stand")
+
+
+_UNITS = {
+    "distance": "m", "mean_speed": "m/s", "duration": "s", "wall_time": "s",
+    "com_err_xy_max": "m", "com_err_xy_rms": "m", "com_err_3d_max": "m", "com_err_3d_rms": "m",
+    "swing_err_max": "m", "foot_slip_max": "m", "step_time_median_us": "µs",
+    "step_time_p99_us": "µs", "base_height_min": "m", "base_height_max": "m",
+    "base_drift": "m",
+}
+
+
+def format_summary(summary: dict, title: str = "summary") -> str:
+    lines = [title]
+    width = max(len(k) for k in summary) if summary else 0
+    for k, val in summary.items():
+        unit = _UNITS.get(k, "")
+        if isinstance(val, float):
+            s = f"{val:.4g}"
+        elif isinstance(val, np.ndarray):
+            s = np.array2string(val, precision=2, suppress_small=True, max_line_width=200)
+        elif isinstance(val, dict):
+            s = ", ".join(
+                f"{kk}: {np.array2string(np.asarray(vv), precision=1, suppress_small=True)}"
+                if not isinstance(vv, float) else f"{kk}: {vv:.4g}"
+                for kk, vv in val.items()
+            )
+        else:
+            s = str(val)
+        lines.append(f"  {k:<{width}}  {s} {unit}".rstrip())
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------------------------
+# Walk
+# ------------------------------------------------------------------------------------------------
+
+
+def crawl_params(config: RobotConfig, distance: Optional[float] = None, cycles: Optional[int] = None,
+                 **overrides) -> CrawlParams:
+    """Crawl parameters from ``config.gait`` (step_length, step_height, swing_duration,
+    com_margin, com_shift_duration), then ``overrides`` (any CrawlParams field; None values are
+    ignored). ``distance`` (m) or ``cycles`` (gait cycles) sets the length of the walk."""
+    g = config.gait
+    kw: dict[str, Any] = dict(
+        step_length=g.step_length,
+        step_height=g.step_height,
+        swing_duration=g.swing_duration,
+        com_margin=g.com_margin,
+        com_shift_duration=g.com_shift_duration,
+    )
+    kw.update({k: v for k, v in overrides.items() if v is not None})
+    if distance is not None:
+        kw["distance"] = float(distance)
+    elif cycles is not None:
+        kw["n_cycles"] = int(cycles)
+    return CrawlParams(**kw)
+
+
+def _make_sim(config: RobotConfig, sim=None):
+    from .sim import MujocoSim
+
+    return sim if sim is not None else MujocoSim(config)
+
+
+def run_walk(
+    config_name: RobotConfig | str = "hyq",
+    distance: Optional[float] = 1.0,
+    steps: Optional[int] = None,
+    formulation: str = "reduced",
+    solver: str = "eiquadprog",
+    com_level: str = "acceleration",
+    plot: Optional[str | pathlib.Path] = None,
+    video: Optional[str | pathlib.Path] = None,
+    progress: bool = True,
+    step_length: Optional[float] = None,
+    step_height: Optional[float] = None,
+    swing_duration: Optional[float] = None,
+    gait_overrides: Optional[dict] = None,
+    gains: Optional[ControllerGains] = None,
+    force_regularization: float = 1e-6,
+    early_touchdown: bool = True,
+    settle_duration: float = 0.0,
+    stop_on_fall: bool = True,
+    sim=None,
+    callback: Optional[Callable[[int, "WalkController", Any], None]] = None,
+) -> WalkResult:
+    """Simulate a crawl of ``distance`` metres (or ``steps`` foot steps, rounded up to whole
+    gait cycles) straight ahead on flat ground and return the logs and summary.
+
+    The loop runs at the simulator's rate (1 kHz by default): q, v from the sim → planner
+    reference → :class:`WalkController` → ``sim.step(tau)``. A failed QP is counted in
+    ``summary["qp_failures"]`` and the previous torques are sent. The run stops early
+    (``stop_on_fall``) when the robot falls: base height outside [0.5, 1.5] × nominal, or a
+    non-foot body touching the ground.
+
+    ``plot``: PNG path for :func:`wbid.plots.plot_walk`; ``video``: MP4 path (GIF fallback).
+    ``gait_overrides``: extra :class:`~wbid.gait.CrawlParams` fields (e.g. com_margin).
+    ``callback(tick, walk_controller, solution)`` is called after every control step.
+    """
+    config = load_config(config_name) if isinstance(config_name, str) else config_name
+    sim = _make_sim(config, sim)
+    q0 = reference_configuration(config, sim.pin_model)
+    sim.reset(q0)
+    dt = sim.timestep
+
+    wc = WalkController(config, sim.urdf_text, formulation, solver, com_level, gains=gains,
+                        force_regularization=force_regularization)
+    feet_names = wc.feet
+    nfeet = len(feet_names)
+    q, v = sim.state()
+    com0, feet0 = wc.start(q, v, q_posture=q0)
+
+    overrides = dict(step_length=step_length, step_height=step_height, swing_duration=swing_duration)
+    overrides.update(gait_overrides or {})
+    cycles = None
+    if steps is not None:
+        distance, cycles = None, max(0, math.ceil(int(steps) / nfeet))
+    params = crawl_params(config, distance=distance, cycles=cycles, **overrides)
+    planner = CrawlPlanner(feet_names, feet0, com0, params)
+    params = planner.params
+
+    # The CoM height target may be offset from the standing one (config.base_height_offset):
+    # it is reached smoothly during the initial dwell.
+    dz = float(config.base_height_offset)
+    t_dz = max(params.initial_dwell_duration, 1e-3)
+
+    def com_offset(t):
+        if dz == 0.0:
+            return None
+        tau = min(max(t, 0.0), t_dz)
+        from .gait import quintic
+
+        p, vv, a = quintic(0.0, dz, t_dz, tau)
+        e = np.array([0.0, 0.0, 1.0])
+        return e * float(p), e * float(vv), e * float(a)
+
+    t_total = settle_duration + planner.duration
+    n_ticks = int(round(t_total / dt))
+    nominal_height = sim.base_height()
+
+    recorder = None
+    if video is not None:
+        from .sim.video import VideoRecorder
+
+        recorder = VideoRecorder(sim, video)
+
+    bar = None
+    if progress:
+        try:
+            from tqdm import tqdm
+
+            bar = tqdm(total=n_ticks, desc=f"{config.name} walk", unit="tick", mininterval=0.5,
+                       smoothing=0.05)
+        except ImportError:  # pragma: no cover
+            bar = None
+
+    L = {k: [] for k in ("t", "com", "com_ref", "com_vel", "base_pos", "base_height", "feet",
+                         "swing_ref", "swing_foot", "stance", "load", "contact", "forces", "tau",
+                         "qp_ok", "step_time", "solve_time", "ctrl_forces")}
+    support, support_t = [], []
+    last_phase = None
+    foot_index = {f: i for i, f in enumerate(feet_names)}
+    touchdowns = []
+    fell = False
+    fall_reason = ""
+    wall0 = time.perf_counter()
+    tick = 0
+    try:
+        for tick in range(n_ticks):
+            t = tick * dt
+            tp = t - settle_duration  # plan time
+            q, v = sim.state()
+            ref = planner.reference(tp)
+            contacts = sim.foot_contacts()
+            feet_pos = sim.foot_positions()
+
+            # early touchdown detected by the simulator during the second half of the swing
+            ph = ref.phase
+            if (early_touchdown and ph.kind == "swing" and ref.swing_foot is not None
+                    and tp - ph.t0 > 0.5 * ph.duration and contacts[ref.swing_foot][0]):
+                if planner.touchdown(ref.swing_foot, tp, feet_pos[ref.swing_foot]):
+                    touchdowns.append((tp, ref.swing_foot, tp - ph.t0 - ph.duration))
+                    ref = planner.reference(tp)
+            if ref.phase is not last_phase:
+                last_phase = ref.phase
+                support.append(np.array(ref.support_polygon))
+                support_t.append(tp)
+
+            tau, sol = wc.control(q, v, ref, com_offset(tp))
+
+            L["t"].append(tp)
+            L["com"].append(np.array(wc.ctrl.state.com))  # CoM of the simulated configuration
+            cref = ref.com_pos if dz == 0.0 else ref.com_pos + com_offset(tp)[0]
+            L["com_ref"].append(np.array(cref))
+            L["com_vel"].append(np.array(wc.ctrl.state.com_velocity))
+            L["base_pos"].append(q[:3].copy())
+            L["base_height"].append(float(q[2]))
+            L["feet"].append(np.array([feet_pos[f] for f in feet_names]))
+            L["swing_ref"].append(np.array(ref.swing_pos) if ref.swing_pos is not None else np.full(3, np.nan))
+            L["swing_foot"].append(foot_index[ref.swing_foot] if ref.swing_foot is not None else -1)
+            L["stance"].append([f in ref.stance for f in feet_names])
+            L["load"].append([ref.load[f] for f in feet_names])
+            L["contact"].append([contacts[f][0] for f in feet_names])
+            L["forces"].append(np.array([contacts[f][1] for f in feet_names]))
+            cf = wc.ctrl.contact_forces() if sol.ok else {}
+            L["ctrl_forces"].append(np.array([cf.get(f, np.zeros(3)) for f in feet_names]))
+            L["tau"].append(tau)
+            L["qp_ok"].append(bool(sol.ok))
+            L["step_time"].append(float(sol.timings.total))
+            L["solve_time"].append(float(sol.timings.solve))
+
+            sim.step(tau)
+            if recorder is not None:
+                recorder.step()
+            if callback is not None:
+                callback(tick, wc, sol)
+            if bar is not None and tick % 100 == 99:
+                bar.update(100)
+
+            h = sim.base_height()
+            if not (0.5 * nominal_height < h < 1.5 * nominal_height):
+                fell, fall_reason = True, f"base height {h:.3f} m at t = {t:.3f} s"
+            elif sim.non_foot_ground_contact():
+                fell, fall_reason = True, f"non-foot ground contact at t = {t:.3f} s"
+            if fell and stop_on_fall:
+                break
+    finally:
+        if bar is not None:
+            bar.update(bar.total - bar.n if not fell else 0)
+            bar.close()
+        video_path = recorder.close() if recorder is not None else None
+    wall = time.perf_counter() - wall0
+
+    logs = {k: np.asarray(val) for k, val in L.items()}
+    logs["support"] = support
+    logs["support_t"] = np.asarray(support_t)
+    logs["touchdowns"] = touchdowns
+    summary = _walk_summary(logs, wc, planner, fell, fall_reason, wall, feet_names)
+    result = WalkResult(
+        robot=config.name, formulation=str(formulation), solver=solver, com_level=com_level,
+        params=params, feet_names=feet_names, effort_limit=np.array(wc.robot.effort_limit),
+        logs=logs, summary=summary, video_path=video_path,
+    )
+    if plot is not None:
+        from .plots import plot_walk
+
+        plot_walk(result, plot)
+    return result
+
+
+def _max_stance_slip(feet: np.ndarray, contact: np.ndarray, stance: np.ndarray) -> np.ndarray:
+    """Per foot: max horizontal displacement of the foot from where it was when its current
+    stance contact started, while in planned stance and in simulated contact."""
+    n, nf, _ = feet.shape
+    out = np.zeros(nf)
+    for j in range(nf):
+        anchor = None
+        on = contact[:, j] & stance[:, j]
+        for i in range(n):
+            if on[i]:
+                if anchor is None:
+                    anchor = feet[i, j, :2]
+                else:
+                    out[j] = max(out[j], float(np.linalg.norm(feet[i, j, :2] - anchor)))
+            else:
+                anchor = None
+    return out
+
+
+def _walk_summary(logs, wc, planner, fell, fall_reason, wall, feet_names) -> dict:
+    t = logs["t"]
+    n = len(t)
+    com, cref = logs["com"], logs["com_ref"]
+    err = com - cref
+    exy = np.linalg.norm(err[:, :2], axis=1)
+    e3 = np.linalg.norm(err, axis=1)
+    sf = logs["swing_foot"]
+    swing_err = 0.0
+    if np.any(sf >= 0):
+        idx = np.nonzero(sf >= 0)[0]
+        d = logs["feet"][idx, sf[idx]] - logs["swing_ref"][idx]
+        swing_err = float(np.max(np.linalg.norm(d, axis=1)))
+    limit = np.array(wc.robot.effort_limit)
+    tau_ratio = np.max(np.abs(logs["tau"]) / limit, axis=0) if n else np.zeros(len(limit))
+    slip = _max_stance_slip(logs["feet"], logs["contact"], logs["stance"])
+    st = logs["step_time"][logs["qp_ok"]] if n else np.zeros(0)
+    base = logs["base_pos"]
+    distance = float(base[-1, 0] - base[0, 0]) if n else 0.0
+    duration = float(t[-1] - t[0]) if n else 0.0
+    # Unplanned contact losses: a foot in planned stance, fully loaded, without sim contact.
+    loaded = logs["stance"] & (logs["load"] >= 1.0)
+    lost = int(np.sum(loaded & ~logs["contact"]))
+    return {
+        "distance": distance,
+        "planned_distance": float(planner.params.step_length * planner.n_cycles),
+        "duration": duration,
+        "mean_speed": distance / duration if duration > 0 else 0.0,
+        "com_err_xy_max": float(exy.max()) if n else 0.0,
+        "com_err_xy_rms": float(np.sqrt(np.mean(exy**2))) if n else 0.0,
+        "com_err_3d_max": float(e3.max()) if n else 0.0,
+        "com_err_3d_rms": float(np.sqrt(np.mean(e3**2))) if n else 0.0,
+        "swing_err_max": swing_err,
+        "tau_ratio_max": float(tau_ratio.max()) if n else 0.0,
+        "foot_slip_max": float(slip.max()),
+        "foot_slip": {f: float(s) for f, s in zip(feet_names, slip)},
+        "stance_contact_lost_ticks": lost,
+        "early_touchdowns": len(logs["touchdowns"]),
+        "qp_failures": int(wc.failures),
+        "step_time_median_us": float(np.median(st)) if len(st) else float("nan"),
+        "step_time_p99_us": float(np.percentile(st, 99)) if len(st) else float("nan"),
+        "base_height_min": float(logs["base_height"].min()) if n else 0.0,
+        "base_height_max": float(logs["base_height"].max()) if n else 0.0,
+        "fell": bool(fell),
+        "fall_reason": fall_reason,
+        "ticks": n,
+        "wall_time": wall,
+    }
+
+
+# ------------------------------------------------------------------------------------------------
+# Stand
+# ------------------------------------------------------------------------------------------------
+
+
+def run_stand(
+    config_name: RobotConfig | str = "hyq",
+    duration: float = 2.0,
+    formulation: str = "reduced",
+    solver: str = "eiquadprog",
+    com_level: str = "acceleration",
+    verbose: bool = True,
+    progress: bool = False,
+    sim=None,
+) -> StandResult:
+    """Standing balance: all feet in contact, CoM and trunk orientation held at the initial
+    (SRDF "standing") pose for ``duration`` seconds. With ``verbose`` prints the final torques
+    (vs limits) and the contact forces (simulator vs controller)."""
+    config = load_config(config_name) if isinstance(config_name, str) else config_name
+    sim = _make_sim(config, sim)
+    q0 = reference_configuration(config, sim.pin_model)
+    sim.reset(q0)
+    wc = WalkController(config, sim.urdf_text, formulation, solver, com_level)
+    q, v = sim.state()
+    com0, feet0 = wc.start(q, v, q_posture=q0)
+    n = int(round(duration / sim.timestep))
+    feet = wc.feet
+    logs = {k: [] for k in ("t", "com", "tau", "forces", "ctrl_forces", "base_height", "step_time", "feet")}
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n, desc=f"{config.name} stand", unit="tick", mininterval=0.5)
+    for i in range(n):
+        q, v = sim.state()
+        tau, sol = wc.step(q, v)
+        contacts = sim.foot_contacts()
+        cf = wc.ctrl.contact_forces() if sol.ok else {}
+        logs["t"].append(i * sim.timestep)
+        logs["com"].append(np.array(wc.ctrl.state.com))
+        logs["tau"].append(tau)
+        logs["forces"].append(np.array([contacts[f][1] for f in feet]))
+        logs["ctrl_forces"].append(np.array([cf.get(f, np.zeros(3)) for f in feet]))
+        logs["base_height"].append(float(q[2]))
+        logs["step_time"].append(float(sol.timings.total))
+        logs["feet"].append(np.array([sim.foot_positions()[f] for f in feet]))
+        sim.step(tau)
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    logs = {k: np.asarray(v) for k, v in logs.items()}
+    limit = np.array(wc.robot.effort_limit)
+    com = logs["com"]
+    summary = {
+        "duration": float(duration),
+        "com_drift": float(np.linalg.norm(com[-1] - com0)) if n else 0.0,
+        "base_drift": float(abs(logs["base_height"][-1] - q0[2])) if n else 0.0,
+        "tau_ratio_max": float(np.max(np.abs(logs["tau"]) / limit)) if n else 0.0,
+        "total_fz_over_mg": float(logs["forces"][-1][:, 2].sum() / (wc.mass * GRAVITY)) if n else 0.0,
+        "foot_slip_max": float(np.max(np.linalg.norm(logs["feet"][:, :, :2] - logs["feet"][0, :, :2], axis=2))) if n else 0.0,
+        "qp_failures": int(wc.failures),
+        "step_time_median_us": float(np.median(logs["step_time"])) if n else float("nan"),
+        "step_time_p99_us": float(np.percentile(logs["step_time"], 99)) if n else float("nan"),
+    }
+    result = StandResult(config.name, logs, summary)
+    if verbose and n:
+        names = wc.robot.actuated_joint_names
+        print(result.format_summary())
+        print("  final torques (N m)  [|tau|/limit]:")
+        for name, tq, lim in zip(names, logs["tau"][-1], limit):
+            print(f"    {name:<18} {tq:9.3f}  [{abs(tq) / lim:5.3f}]")
+        print("  contact forces (N)   simulator (x, y, z)          controller (x, y, z):")
+        for j, f in enumerate(feet):
+            fs, fc = logs["forces"][-1][j], logs["ctrl_forces"][-1][j]
+            print(f"    {f:<10} {fs[0]:8.2f} {fs[1]:8.2f} {fs[2]:8.2f}    {fc[0]:8.2f} {fc[1]:8.2f} {fc[2]:8.2f}")
+    return result
