@@ -26,8 +26,9 @@ struct Setup {
 };
 
 std::unique_ptr<Setup> make(const RobotModel& robot, FormulationType type, const std::string& solver,
-                            int n_contacts) {
+                            int n_contacts, double force_regularization = 1e-7) {
   ControllerSettings settings;
+  settings.force_regularization = force_regularization;
   settings.formulation = type;
   settings.solver = solver;
   auto s = std::unique_ptr<Setup>(new Setup{Controller(robot, settings), nullptr, nullptr, nullptr});
@@ -88,8 +89,10 @@ TEST(Formulations, BackendsAgreeOnHyqStanding) {
   const VectorXd q = robot.reference_configuration("standing");
   const VectorXd v = VectorXd::Zero(robot.nv());
   for (auto type : {FormulationType::Full, FormulationType::Reduced}) {
-    auto a = make(robot, type, "eiquadprog", 4);
-    auto b = make(robot, type, "proxqp", 4);
+    // ProxQP stops on a dual residual of 1e-9: its forces are accurate to ~1e-9 / w for a force
+    // regularisation of weight w, so this comparison uses w = 1e-5.
+    auto a = make(robot, type, "eiquadprog", 4, 1e-5);
+    auto b = make(robot, type, "proxqp", 4, 1e-5);
     for (auto* s : {a.get(), b.get()}) {
       s->com->set_reference(Vector3d(0.02, -0.01, 0.6));
       s->posture->set_reference_from_configuration(q);
