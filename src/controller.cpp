@@ -5,6 +5,20 @@
 
 namespace wbid {
 
+struct Controller::Workspace {
+  Workspace(FormulationType type, const std::string& solver_name)
+      : formulation(type), solver(make_solver(solver_name)) {}
+  // The shape this workspace serves.
+  int nf = -1, motion_rows = -1, contact_rows = -1;
+  unsigned constraints_mask = 0;
+  Formulation formulation;
+  std::unique_ptr<QpSolver> solver;
+  QpProblem qp;
+  QpResult result;
+  Solution solution;
+  VectorXd eq_residual, in_values;  // constraint check of the solution
+};
+
 namespace {
 using Clock = std::chrono::steady_clock;
 double micros(Clock::time_point a, Clock::time_point b) {
@@ -32,26 +46,54 @@ Controller::Controller(const RobotModel& robot, const ControllerSettings& settin
                                                                   settings.force_regularization)),
       acceleration_regularization_(std::make_shared<AccelerationRegularization>(
           robot_.nv(), "acceleration_regularization", settings.acceleration_regularization)),
-      formulation_(std::make_unique<Formulation>(settings.formulation)),
-      solver_(make_solver(settings.solver)) {
+      workspaces_() {
+  make_solver(settings.solver);  // throws for an unknown name
   force_regularization_->set_weighting(settings.force_weighting);
   torque_limits_->set_enabled(settings.torque_limits);
   constraints_ = {torque_limits_, joint_limits_};
   tasks_ = {acceleration_regularization_, force_regularization_};
-  solution_.qdd.setZero(robot_.nv());
-  solution_.tau.setZero(robot_.na());
+  no_solution_.qdd.setZero(robot_.nv());
+  no_solution_.tau.setZero(robot_.na());
 }
 
 Controller::~Controller() = default;
 
 void Controller::set_formulation(FormulationType type) {
-  formulation_ = std::make_unique<Formulation>(type);
   settings_.formulation = type;
+  workspaces_.clear();
+  current_ = nullptr;
+  solution_ = &no_solution_;
 }
 
 void Controller::set_solver(const std::string& name) {
-  solver_ = make_solver(name);
+  make_solver(name);  // throws for an unknown name
   settings_.solver = name;
+  workspaces_.clear();
+  current_ = nullptr;
+  solution_ = &no_solution_;
+}
+
+Controller::Workspace& Controller::workspace() {
+  int contact_rows = 0;
+  for (int i = 0; i < contacts_.size(); ++i) contact_rows += contacts_[i].inequality_rows();
+  unsigned mask = 0;
+  for (size_t i = 0; i < constraints_.size() && i < 32; ++i) mask |= unsigned(constraints_[i]->enabled()) << i;
+  for (auto& ws : workspaces_)
+    if (ws->nf == contacts_.nf() && ws->motion_rows == contacts_.motion_rows() &&
+        ws->contact_rows == contact_rows && ws->constraints_mask == mask)
+      return *ws;
+  workspaces_.push_back(std::make_unique<Workspace>(settings_.formulation, settings_.solver));
+  Workspace& ws = *workspaces_.back();
+  ws.nf = contacts_.nf();
+  ws.motion_rows = contacts_.motion_rows();
+  ws.contact_rows = contact_rows;
+  ws.constraints_mask = mask;
+  return ws;
+}
+
+const QpProblem& Controller::qp() const {
+  if (!current_) throw std::logic_error("wbid: no QP built yet");
+  return current_->qp;
 }
 
 void Controller::add_task(std::shared_ptr<Task> task) {
@@ -104,113 +146,114 @@ const Solution& Controller::step(RefConstVector q, RefConstVector v) {
   const auto t0 = Clock::now();
   update(q, v);
   const double t_update = micros(t0, Clock::now());
-  solve();
-  solution_.timings.update = t_update;
-  solution_.timings.total = micros(t0, Clock::now());
-  return solution_;
+  Solution& sol = const_cast<Solution&>(solve());
+  sol.timings.update = t_update;
+  sol.timings.total = micros(t0, Clock::now());
+  return sol;
 }
 
 void Controller::update(RefConstVector q, RefConstVector v) {
   updated_ = false;
   const auto t0 = Clock::now();
   state_.update(q, v);
-  solution_.timings = {};
-  solution_.timings.update = micros(t0, Clock::now());
+  update_time_ = micros(t0, Clock::now());
   updated_ = true;
 }
 
-void Controller::finish_failed(SolveStatus status, const std::string& message) {
-  solution_.status = status;
-  solution_.message = message;
+const Solution& Controller::fail(Workspace& ws, SolveStatus status, const std::string& message) {
+  Solution& sol = ws.solution;
+  sol.status = status;
+  sol.message = message;
   // Never hand out NaN or stale outputs as if they were valid.
-  solution_.qdd.setZero(robot_.nv());
-  solution_.tau.setZero(robot_.na());
-  solution_.f.setZero(contacts_.nf());
+  sol.qdd.setZero(robot_.nv());
+  sol.tau.setZero(robot_.na());
+  sol.f.setZero(contacts_.nf());
+  return sol;
 }
 
 const Solution& Controller::solve() {
   if (!updated_) throw std::logic_error("wbid: call update(q, v) (or step) before solve()");
   const auto t0 = Clock::now();
   for (int i = 0; i < contacts_.size(); ++i) contacts_[i].compute(state_);
-  formulation_->build(state_, contacts_, tasks_, constraints_, qp_);
+  Workspace& ws = workspace();
+  current_ = &ws;
+  solution_ = &ws.solution;
+  Solution& sol = ws.solution;
+  QpProblem& qp = ws.qp;
+  ws.formulation.build(state_, contacts_, tasks_, constraints_, qp);
   const auto t1 = Clock::now();
-  solution_.timings.build = micros(t0, t1);
-  solution_.iterations = 0;
-  solution_.objective = 0;
+  sol.timings = {};
+  sol.timings.update = update_time_;
+  sol.timings.build = micros(t0, t1);
+  sol.iterations = 0;
+  sol.objective = 0;
 
   if (joint_limits_->enabled() && joint_limits_->conflicting_joint() >= 0) {
     const int j = joint_limits_->conflicting_joint();
-    finish_failed(SolveStatus::Infeasible,
-                  "joint limits conflict at joint '" + robot_.actuated_joint_names()[j] +
-                      "': the " + joint_limits_->bound_source(j, false) +
-                      " limit's lower bound on q̈ exceeds the " + joint_limits_->bound_source(j, true) +
-                      " limit's upper bound");
-    solution_.timings.solve = 0;
-    return solution_;
+    return fail(ws, SolveStatus::Infeasible,
+                "joint limits conflict at joint '" + robot_.actuated_joint_names()[j] + "': the " +
+                    joint_limits_->bound_source(j, false) + " limit's lower bound on q̈ exceeds the " +
+                    joint_limits_->bound_source(j, true) + " limit's upper bound");
   }
-  if (!qp_.H.allFinite() || !qp_.g.allFinite() || !qp_.A.allFinite() || !qp_.b.allFinite() ||
-      !qp_.C.allFinite()) {
-    finish_failed(SolveStatus::NumericalError, "the QP has non-finite entries (check task references)");
-    return solution_;
-  }
+  if (!qp.H.allFinite() || !qp.g.allFinite() || !qp.A.allFinite() || !qp.b.allFinite() ||
+      !qp.C.allFinite())
+    return fail(ws, SolveStatus::NumericalError, "the QP has non-finite entries (check task references)");
 
-  solver_->solve(qp_, result_);
-  const auto t2 = Clock::now();
-  solution_.timings.solve = micros(t1, t2);
-  solution_.iterations = result_.iterations;
-  solution_.objective = result_.objective;
-
-  if (result_.status != QpStatus::Solved) {
-    const SolveStatus status = result_.status == QpStatus::Infeasible      ? SolveStatus::Infeasible
-                               : result_.status == QpStatus::MaxIterations ? SolveStatus::MaxIterations
-                                                                           : SolveStatus::NumericalError;
-    finish_failed(status, std::string("QP ") + to_string(result_.status) + " (solver " +
-                              solver_->name() + ", " + std::to_string(qp_.n()) + " variables, " +
-                              std::to_string(qp_.n_eq()) + " equalities, " +
-                              std::to_string(qp_.n_in()) + " inequalities)");
-    return solution_;
+  QpResult& result = ws.result;
+  ws.solver->solve(qp, result);
+  sol.timings.solve = micros(t1, Clock::now());
+  sol.iterations = result.iterations;
+  sol.objective = result.objective;
+  if (result.status != QpStatus::Solved) {
+    const SolveStatus status = result.status == QpStatus::Infeasible      ? SolveStatus::Infeasible
+                               : result.status == QpStatus::MaxIterations ? SolveStatus::MaxIterations
+                                                                          : SolveStatus::NumericalError;
+    return fail(ws, status, std::string("QP ") + to_string(result.status) + " (solver " +
+                                ws.solver->name() + ", " + std::to_string(qp.n()) + " variables, " +
+                                std::to_string(qp.n_eq()) + " equalities, " +
+                                std::to_string(qp.n_in()) + " inequalities)");
   }
   // A solver that claims success must satisfy the constraints.
-  const double eq_err = qp_.n_eq() ? (qp_.A * result_.y - qp_.b).cwiseAbs().maxCoeff() : 0.0;
-  double in_err = 0.0;
-  if (qp_.n_in()) {
-    const VectorXd c = qp_.C * result_.y;
-    in_err = std::max((qp_.l - c).maxCoeff(), (c - qp_.u).maxCoeff());
-  }
-  const double scale = 1.0 + (qp_.n_eq() ? qp_.b.cwiseAbs().maxCoeff() : 0.0);
-  if (eq_err > 1e-6 * scale || in_err > 1e-6 * scale) {
-    finish_failed(SolveStatus::NumericalError,
-                  std::string("QP solution violates its constraints (equality ") +
-                      std::to_string(eq_err) + ", inequality " + std::to_string(in_err) + ")");
-    return solution_;
-  }
-  formulation_->recover(result_.y, state_, contacts_, solution_.qdd, solution_.tau, solution_.f);
-  if (!solution_.tau.allFinite()) {
-    finish_failed(SolveStatus::NumericalError, "non-finite torques");
-    return solution_;
-  }
-  solution_.status = SolveStatus::Solved;
-  solution_.message.clear();
-  return solution_;
+  VectorXd& eq_residual = ws.eq_residual;
+  VectorXd& in_values = ws.in_values;
+  eq_residual.resize(qp.n_eq());
+  in_values.resize(qp.n_in());
+  eq_residual.noalias() = qp.A * result.y;
+  eq_residual -= qp.b;
+  in_values.noalias() = qp.C * result.y;
+  const double eq_err = qp.n_eq() ? eq_residual.cwiseAbs().maxCoeff() : 0.0;
+  const double in_err =
+      qp.n_in() ? std::max((qp.l - in_values).maxCoeff(), (in_values - qp.u).maxCoeff()) : 0.0;
+  const double scale = 1.0 + (qp.n_eq() ? qp.b.cwiseAbs().maxCoeff() : 0.0);
+  if (eq_err > 1e-6 * scale || in_err > 1e-6 * scale)
+    return fail(ws, SolveStatus::NumericalError,
+                "QP solution violates its constraints (equality " + std::to_string(eq_err) +
+                    ", inequality " + std::to_string(in_err) + ")");
+  ws.formulation.recover(result.y, state_, contacts_, sol.qdd, sol.tau, sol.f);
+  if (!sol.tau.allFinite()) return fail(ws, SolveStatus::NumericalError, "non-finite torques");
+  sol.status = SolveStatus::Solved;
+  sol.message.clear();
+  return sol;
 }
 
 VectorXd Controller::contact_force(const std::string& name) const {
   const int i = contacts_.index(name);
   if (i < 0) throw std::invalid_argument("wbid: no active contact named '" + name + "'");
   const Contact& c = contacts_[i];
-  if (solution_.f.size() != contacts_.nf()) return VectorXd::Zero(c.net_force_dim());
-  return c.net_force_map() * solution_.f.segment(contacts_.offset(i), c.force_dim());
+  if (solution_->f.size() != contacts_.nf()) return VectorXd::Zero(c.net_force_dim());
+  return c.net_force_map() * solution_->f.segment(contacts_.offset(i), c.force_dim());
 }
 
 std::vector<ActiveConstraint> Controller::active_constraints() const {
   std::vector<ActiveConstraint> out;
-  if (!solution_.ok()) return out;
-  for (const auto& block : formulation_->inequality_blocks())
+  if (!solution_->ok() || !current_) return out;
+  const QpResult& result = current_->result;
+  for (const auto& block : current_->formulation.inequality_blocks())
     for (int r = 0; r < block.size; ++r) {
-      const int side = result_.active.size() > block.start + r ? result_.active[block.start + r] : 0;
+      const int side = result.active.size() > block.start + r ? result.active[block.start + r] : 0;
       if (side == 0) continue;
       ActiveConstraint a;
-      a.block = block.name;
+      a.block = block.name();
       a.row = r;
       a.upper = side > 0;
       if (block.constraint) a.source = block.constraint->bound_source(r, a.upper);

@@ -19,6 +19,12 @@ void reserve(VectorXd& v, int rows) {
 }
 }  // namespace
 
+std::string RowBlock::name() const {
+  if (constraint) return constraint->name();
+  if (contact) return std::string(kind) + ":" + contact->name();
+  return kind;
+}
+
 int Formulation::num_variables(const RobotModel& robot, int nf) const {
   return force_offset(type_, robot) + nf;
 }
@@ -87,24 +93,27 @@ void Formulation::build(const RobotState& state, const ContactSet& contacts,
   qp.resize(n, n_dyn + contacts.motion_rows(), n_in);
 
   // Costs.
-  for (const auto& task : tasks) {
-    task->compute(state, contacts, rows_);
-    add_cost(rows_, task->weight(), state, contacts, qp);
+  if (task_rows_.size() < tasks.size()) task_rows_.resize(tasks.size());
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    if (tasks[i]->weight() == 0.0) continue;
+    tasks[i]->compute(state, contacts, task_rows_[i]);
+    add_cost(task_rows_[i], tasks[i]->weight(), state, contacts, qp);
   }
   if (type_ == FormulationType::Full && na > 0 && dynamics_weight_ > 0) {
-    rows_.resize(na, nv, na, nf);
-    rows_.A_qdd = state.M().bottomRows(na);
-    rows_.A_tau.setIdentity();
-    rows_.A_tau *= -1.0;
-    if (nf > 0) rows_.A_f = -Jf_.rightCols(na).transpose();
-    rows_.set_target(-state.h().tail(na));
-    add_cost(rows_, dynamics_weight_, state, contacts, qp);
+    LinearRows& rows = dynamics_rows_;
+    rows.resize(na, nv, na, nf);
+    rows.A_qdd = state.M().bottomRows(na);
+    rows.A_tau.diagonal().setConstant(-1.0);
+    if (nf > 0) rows.A_f = -Jf_.rightCols(na).transpose();
+    rows.lower = -state.h().tail(na);
+    rows.upper = rows.lower;
+    add_cost(rows, dynamics_weight_, state, contacts, qp);
   }
   qp.H.triangularView<Eigen::StrictlyUpper>() = qp.H.transpose();
 
   // Equalities: dynamics, then contacts.
   eq_blocks_.clear();
-  eq_blocks_.push_back({"dynamics", 0, n_dyn});
+  eq_blocks_.push_back({"dynamics", 0, n_dyn, nullptr, nullptr});
   // M q̈ − Sᵀ τ − J_fᵀ f = −h, all rows (full) or the base rows (reduced).
   qp.A.block(0, 0, n_dyn, nv) = state.M().topRows(n_dyn);
   if (nf > 0) qp.A.block(0, f0, n_dyn, nf) = -Jf_.leftCols(n_dyn).transpose();
@@ -113,7 +122,7 @@ void Formulation::build(const RobotState& state, const ContactSet& contacts,
   int row = n_dyn;
   for (int i = 0; i < contacts.size(); ++i) {
     const Contact& c = contacts[i];
-    eq_blocks_.push_back({"contact:" + c.name(), row, c.motion_dim(), nullptr, &c});
+    eq_blocks_.push_back({"contact", row, c.motion_dim(), nullptr, &c});
     qp.A.block(row, 0, c.motion_dim(), nv) = c.motion_jacobian();
     qp.b.segment(row, c.motion_dim()) = c.motion_rhs();
     row += c.motion_dim();
@@ -126,7 +135,7 @@ void Formulation::build(const RobotState& state, const ContactSet& contacts,
     if (!constraints[i]->enabled()) continue;
     const LinearRows& rows = constraint_rows_[i];
     const int r = rows.rows();
-    in_blocks_.push_back({constraints[i]->name(), row, r, constraints[i].get()});
+    in_blocks_.push_back({"constraint", row, r, constraints[i].get(), nullptr});
     reserve(offset_, r);
     auto c = offset_.head(r);
     map_rows(rows, state, contacts, qp.C.middleRows(row, r), c);
@@ -137,7 +146,7 @@ void Formulation::build(const RobotState& state, const ContactSet& contacts,
   for (int i = 0; i < contacts.size(); ++i) {
     const Contact& c = contacts[i];
     const int r = c.inequality_rows();
-    in_blocks_.push_back({"friction:" + c.name(), row, r, nullptr, &c});
+    in_blocks_.push_back({"friction", row, r, nullptr, &c});
     c.inequalities(qp.C.block(row, f0 + contacts.offset(i), r, c.force_dim()), qp.l.segment(row, r),
                    qp.u.segment(row, r));
     row += r;

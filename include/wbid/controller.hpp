@@ -90,17 +90,23 @@ class Controller {
   /// Builds and solves the QP at the last updated state.
   const Solution& solve();
 
-  const Solution& solution() const { return solution_; }
+  const Solution& solution() const { return *solution_; }
   const RobotState& state() const { return state_; }
-  const QpProblem& qp() const { return qp_; }
-  const Formulation& formulation() const { return *formulation_; }
+  /// The QP of the last solve.
+  const QpProblem& qp() const;
+  FormulationType formulation() const { return settings_.formulation; }
   /// Net force (3) or wrench (6) of a contact in the last solution.
   VectorXd contact_force(const std::string& name) const;
   /// Inequality rows active in the last solution, named by their blocks.
   std::vector<ActiveConstraint> active_constraints() const;
 
  private:
-  void finish_failed(SolveStatus status, const std::string& message);
+  /// Everything whose size depends on the problem's shape (active contacts, enabled
+  /// constraints). One workspace per shape, made on first use: a contact switch to a shape
+  /// seen before allocates nothing.
+  struct Workspace;
+  Workspace& workspace();
+  const Solution& fail(Workspace& ws, SolveStatus status, const std::string& message);
 
   RobotModel robot_;
   ControllerSettings settings_;
@@ -112,11 +118,11 @@ class Controller {
   std::shared_ptr<JointLimits> joint_limits_;
   std::shared_ptr<ForceRegularization> force_regularization_;
   std::shared_ptr<AccelerationRegularization> acceleration_regularization_;
-  std::unique_ptr<Formulation> formulation_;
-  std::unique_ptr<QpSolver> solver_;
-  QpProblem qp_;
-  QpResult result_;
-  Solution solution_;
+  std::vector<std::unique_ptr<Workspace>> workspaces_;
+  Workspace* current_ = nullptr;
+  Solution no_solution_;
+  const Solution* solution_ = &no_solution_;
+  double update_time_ = 0;
   bool updated_ = false;
 };
 

@@ -18,12 +18,14 @@ namespace wbid {
 
 enum class FormulationType { Full, Reduced };
 
-/// A named range of rows of the QP, for reports.
+/// A range of rows of the QP and where they come from, for reports (no strings: no allocation).
 struct RowBlock {
-  std::string name;
+  const char* kind = "";  // "dynamics", "contact", "constraint" or "friction"
   int start = 0, size = 0;
-  const Constraint* constraint = nullptr;  // source of inequality rows, if any
+  const Constraint* constraint = nullptr;
   const Contact* contact = nullptr;
+  /// "dynamics", "contact:<name>", "friction:<name>" or the constraint's name.
+  std::string name() const;
 };
 
 class Formulation {
@@ -58,7 +60,8 @@ class Formulation {
 
   FormulationType type_;
   double dynamics_weight_ = 1e-3;
-  LinearRows rows_;
+  std::vector<LinearRows> task_rows_;  // one per task: sizes stay put from tick to tick
+  LinearRows dynamics_rows_;
   MatrixXd mapped_, Jf_;
   VectorXd offset_;
   std::vector<LinearRows> constraint_rows_;

@@ -79,7 +79,7 @@ class ControllerGains:
     w_trunk: float = 1.0
     kp_trunk: float = 100.0
     kd_trunk: float = 20.0
-    w_posture: float = 1e-2
+    w_posture: float = 1e-4
     kp_posture: float = 10.0
     kd_posture: float = 6.3
 

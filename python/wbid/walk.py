@@ -57,6 +57,20 @@ def _rot_z(angle: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def joint_damping(urdf_text: str, joint_names: Sequence[str]) -> np.ndarray:
+    """Viscous damping (N m s/rad) of each named joint from the URDF ``<dynamics damping>``
+    (0 where absent). The simulator applies it (MuJoCo ``dof_damping``); the controller's
+    rigid-body model does not, so :class:`WalkController` compensates it."""
+    import xml.etree.ElementTree as ET
+
+    damping = {}
+    for j in ET.fromstring(urdf_text).iter("joint"):
+        dyn = j.find("dynamics")
+        if dyn is not None:
+            damping[j.get("name")] = float(dyn.get("damping", 0.0) or 0.0)
+    return np.array([damping.get(n, 0.0) for n in joint_names], dtype=float)
+
+
 def _formulation(name):
     import wbid
 
@@ -83,6 +97,11 @@ class WalkController:
         force_regularization: weight of the contact-force regularisation.
         f_nominal: maximum normal force of a fully loaded foot (N); default m·g.
         torque_limits: enforce the URDF effort limits in the QP.
+        damping_compensation: add ``D q̇`` (URDF joint damping, see :func:`joint_damping`) to the
+            QP torques. The simulator damps the joints, the QP's model does not: uncompensated,
+            0.1 N m s/rad on HyQ's light shanks (0.026 kg m²) gives ≈ 5 rad/s² of unmodelled
+            knee deceleration during swings (the swing foot lags its reference by ≈ 5 mm and
+            lands late).
 
     Usage: :meth:`start` once with the initial state, then per tick :meth:`set_reference` with
     the planner's reference and :meth:`step` (or :meth:`control`, both at once).
@@ -99,6 +118,7 @@ class WalkController:
         force_regularization: float = 1e-6,
         f_nominal: Optional[float] = None,
         torque_limits: bool = True,
+        damping_compensation: bool = True,
     ):
         import wbid
 
@@ -146,6 +166,10 @@ class WalkController:
         }
         self.contacts = {f: self._make_contact(f) for f in self.feet}
 
+        self.effort_limit = np.array(self.robot.effort_limit)
+        names = list(self.robot.actuated_joint_names)
+        self.damping = joint_damping(self.urdf_text, names) if damping_compensation else np.zeros(len(names))
+        self._swing_offset: dict[str, np.ndarray] = {}
         self.started = False
         self.trunk_rotation0 = np.eye(3)
         self.heading0 = 0.0
@@ -240,20 +264,43 @@ class WalkController:
             else:
                 if not self.in_swing(f):
                     self.lift_off(f)
-                if ref.swing_foot == f and ref.swing_pos is not None:
-                    z3 = np.zeros(3)
-                    self.swing_tasks[f].set_reference(
-                        np.asarray(ref.swing_pos, float), None,
-                        np.concatenate([ref.swing_vel, z3]), np.concatenate([ref.swing_acc, z3]),
+                    ph = ref.phase
+                    start = ph.foot_start if ph.kind == "swing" and ph.foot_start is not None else None
+                    self._swing_offset[f] = (
+                        np.array(self.ctrl.state.frame_position(self.foot_ids[f])) - start
+                        if start is not None and self.ctrl.state is not None else np.zeros(3)
                     )
+                if ref.swing_foot == f and ref.swing_pos is not None:
+                    p, v, a = self._swing_reference(f, ref)
+                    z3 = np.zeros(3)
+                    self.swing_tasks[f].set_reference(p, None, np.concatenate([v, z3]), np.concatenate([a, z3]))
+
+    def _swing_reference(self, foot: str, ref: GaitReference):
+        """Planner swing reference plus the lift-off offset (actual foot position at lift-off −
+        planned foothold, e.g. the rolling of a spherical foot during stance) blended out with a
+        quintic over the swing, so the reference starts at the foot and ends at the target."""
+        p = np.asarray(ref.swing_pos, float)
+        v = np.asarray(ref.swing_vel, float)
+        a = np.asarray(ref.swing_acc, float)
+        d = self._swing_offset.get(foot)
+        ph = ref.phase
+        T = ph.traj_duration if ph.traj_duration > 0 else ph.duration
+        if d is None or not np.any(d) or T <= 0:
+            return p, v, a
+        from .gait import quintic_profile
+
+        sv, dsv, ddsv = quintic_profile((ref.t - ph.t0) / T)
+        return p + d * (1.0 - sv), v - d * dsv / T, a - d * ddsv / (T * T)
 
     def step(self, q: np.ndarray, v: np.ndarray):
-        """Solves the QP at (q, v). Returns (tau to send, solution); on a failed QP the previous
-        torques are returned and ``failures`` is incremented."""
+        """Solves the QP at (q, v). Returns (tau to send, solution): the QP torques plus the
+        joint-damping compensation ``D q̇``, clipped to the effort limits. On a failed QP the
+        previously sent torques are returned again and ``failures`` is incremented."""
         sol = self.ctrl.step(q, v)
         self.solution = sol
         if sol.ok:
-            self.tau_prev = np.array(sol.tau)
+            tau = np.array(sol.tau) + self.damping * np.asarray(v)[6:]
+            self.tau_prev = np.clip(tau, -self.effort_limit, self.effort_limit)
         else:
             self.failures += 1
         return self.tau_prev.copy(), sol
@@ -314,7 +361,7 @@ class StandResult:
 _UNITS = {
     "distance": "m", "mean_speed": "m/s", "duration": "s", "wall_time": "s",
     "com_err_xy_max": "m", "com_err_xy_rms": "m", "com_err_3d_max": "m", "com_err_3d_rms": "m",
-    "swing_err_max": "m", "foot_slip_max": "m", "step_time_median_us": "µs",
+    "swing_err_max": "m", "foot_slip_max": "m", "contact_slip_max": "m", "step_time_median_us": "µs",
     "step_time_p99_us": "µs", "base_height_min": "m", "base_height_max": "m",
     "base_drift": "m",
 }
@@ -373,6 +420,34 @@ def _make_sim(config: RobotConfig, sim=None):
     return sim if sim is not None else MujocoSim(config)
 
 
+def settled_configuration(sim, config: RobotConfig, q0: Optional[np.ndarray] = None,
+                          probe_duration: float = 0.3, **controller_kw) -> np.ndarray:
+    """Standing configuration with the feet already pressed into the (soft) simulated ground by
+    their static penetration.
+
+    Spawning with the feet just touching, the robot first drops by the penetration (≈ 2 mm for
+    HyQ on the default floor) and the feet slide inward by ≈ 4 mm while it lands. To avoid that,
+    a standing controller is run for ``probe_duration`` from ``q0`` (default: the reference
+    configuration), the mean sinking of the foot centres is measured and ``q0`` is returned
+    lowered by it. The simulator is left reset to the returned configuration.
+    """
+    q0 = reference_configuration(config, sim.pin_model) if q0 is None else np.array(q0, dtype=float)
+    sim.reset(q0)
+    wc = WalkController(config, sim.urdf_text, **controller_kw)
+    q, v = sim.state()
+    _, feet0 = wc.start(q, v, q_posture=q0)
+    for _ in range(int(round(probe_duration / sim.timestep))):
+        q, v = sim.state()
+        tau, _ = wc.step(q, v)
+        sim.step(tau)
+    feet = sim.foot_positions()
+    sink = float(np.mean([feet0[f][2] - feet[f][2] for f in wc.feet]))
+    q = q0.copy()
+    q[2] -= max(0.0, sink)
+    sim.reset(q)
+    return q
+
+
 def run_walk(
     config_name: RobotConfig | str = "hyq",
     distance: Optional[float] = 1.0,
@@ -390,7 +465,7 @@ def run_walk(
     gains: Optional[ControllerGains] = None,
     force_regularization: float = 1e-6,
     early_touchdown: bool = True,
-    settle_duration: float = 0.0,
+    settled_start: bool = True,
     stop_on_fall: bool = True,
     sim=None,
     callback: Optional[Callable[[int, "WalkController", Any], None]] = None,
@@ -405,17 +480,20 @@ def run_walk(
     non-foot body touching the ground.
 
     ``plot``: PNG path for :func:`wbid.plots.plot_walk`; ``video``: MP4 path (GIF fallback).
+    ``settled_start``: spawn with the feet pressed into the ground by their static
+    penetration (see :func:`settled_configuration`) instead of just touching it.
     ``gait_overrides``: extra :class:`~wbid.gait.CrawlParams` fields (e.g. com_margin).
     ``callback(tick, walk_controller, solution)`` is called after every control step.
     """
     config = load_config(config_name) if isinstance(config_name, str) else config_name
     sim = _make_sim(config, sim)
-    q0 = reference_configuration(config, sim.pin_model)
+    ckw = dict(formulation=formulation, solver=solver, com_level=com_level, gains=gains,
+               force_regularization=force_regularization)
+    q0 = settled_configuration(sim, config, **ckw) if settled_start else reference_configuration(config, sim.pin_model)
     sim.reset(q0)
     dt = sim.timestep
 
-    wc = WalkController(config, sim.urdf_text, formulation, solver, com_level, gains=gains,
-                        force_regularization=force_regularization)
+    wc = WalkController(config, sim.urdf_text, **ckw)
     feet_names = wc.feet
     nfeet = len(feet_names)
     q, v = sim.state()
@@ -445,7 +523,7 @@ def run_walk(
         e = np.array([0.0, 0.0, 1.0])
         return e * float(p), e * float(vv), e * float(a)
 
-    t_total = settle_duration + planner.duration
+    t_total = planner.duration
     n_ticks = int(round(t_total / dt))
     nominal_height = sim.base_height()
 
@@ -467,7 +545,7 @@ def run_walk(
 
     L = {k: [] for k in ("t", "com", "com_ref", "com_vel", "base_pos", "base_height", "feet",
                          "swing_ref", "swing_foot", "stance", "load", "contact", "forces", "tau",
-                         "qp_ok", "step_time", "solve_time", "ctrl_forces")}
+                         "qp_ok", "step_time", "solve_time", "ctrl_forces", "foot_omega")}
     support, support_t = [], []
     last_phase = None
     foot_index = {f: i for i, f in enumerate(feet_names)}
@@ -479,7 +557,7 @@ def run_walk(
     try:
         for tick in range(n_ticks):
             t = tick * dt
-            tp = t - settle_duration  # plan time
+            tp = t  # plan time
             q, v = sim.state()
             ref = planner.reference(tp)
             contacts = sim.foot_contacts()
@@ -500,14 +578,17 @@ def run_walk(
             tau, sol = wc.control(q, v, ref, com_offset(tp))
 
             L["t"].append(tp)
-            L["com"].append(np.array(wc.ctrl.state.com))  # CoM of the simulated configuration
             cref = ref.com_pos if dz == 0.0 else ref.com_pos + com_offset(tp)[0]
             L["com_ref"].append(np.array(cref))
             L["com_vel"].append(np.array(wc.ctrl.state.com_velocity))
             L["base_pos"].append(q[:3].copy())
             L["base_height"].append(float(q[2]))
             L["feet"].append(np.array([feet_pos[f] for f in feet_names]))
-            L["swing_ref"].append(np.array(ref.swing_pos) if ref.swing_pos is not None else np.full(3, np.nan))
+            L["foot_omega"].append(np.array(  # world angular velocity of the feet (sim state)
+                [np.array(wc.ctrl.state.frame_velocity(wc.foot_ids[f]))[3:] for f in feet_names]))
+            L["swing_ref"].append(  # the swing task's reference (planner + lift-off offset)
+                np.array(wc.swing_tasks[ref.swing_foot].position_reference)
+                if ref.swing_foot is not None and wc.in_swing(ref.swing_foot) else np.full(3, np.nan))
             L["swing_foot"].append(foot_index[ref.swing_foot] if ref.swing_foot is not None else -1)
             L["stance"].append([f in ref.stance for f in feet_names])
             L["load"].append([ref.load[f] for f in feet_names])
@@ -521,6 +602,9 @@ def run_walk(
             L["solve_time"].append(float(sol.timings.solve))
 
             sim.step(tau)
+            # MuJoCo's own CoM of the robot at the state the controller used: mj_step computes the
+            # kinematics (subtree_com) before integrating.
+            L["com"].append(np.array(sim.data.subtree_com[sim.base_body]))
             if recorder is not None:
                 recorder.step()
             if callback is not None:
@@ -578,6 +662,30 @@ def _max_stance_slip(feet: np.ndarray, contact: np.ndarray, stance: np.ndarray) 
     return out
 
 
+def _max_contact_slip(feet: np.ndarray, omega: np.ndarray, contact: np.ndarray, stance: np.ndarray,
+                      radius: float, dt: float) -> np.ndarray:
+    """Per foot: like :func:`_max_stance_slip` but with the rolling of the foot sphere removed:
+    the integral of the horizontal velocity of the sphere's material point touching the flat
+    ground, v_centre − ω × (−r e_z), i.e. the actual sliding."""
+    n, nf, _ = feet.shape
+    out = np.zeros(nf)
+    if n < 2:
+        return out
+    dp = np.diff(feet[:, :, :2], axis=0)  # centre displacement per tick
+    roll = radius * np.stack([omega[:-1, :, 1], -omega[:-1, :, 0]], axis=2)
+    for j in range(nf):
+        acc = None
+        on = contact[:, j] & stance[:, j]
+        for i in range(n - 1):
+            if on[i] and on[i + 1]:
+                acc = np.zeros(2) if acc is None else acc
+                acc = acc + dp[i, j] - roll[i, j] * dt
+                out[j] = max(out[j], float(np.linalg.norm(acc)))
+            else:
+                acc = None
+    return out
+
+
 def _walk_summary(logs, wc, planner, fell, fall_reason, wall, feet_names) -> dict:
     t = logs["t"]
     n = len(t)
@@ -594,6 +702,9 @@ def _walk_summary(logs, wc, planner, fell, fall_reason, wall, feet_names) -> dic
     limit = np.array(wc.robot.effort_limit)
     tau_ratio = np.max(np.abs(logs["tau"]) / limit, axis=0) if n else np.zeros(len(limit))
     slip = _max_stance_slip(logs["feet"], logs["contact"], logs["stance"])
+    cslip = (_max_contact_slip(logs["feet"], logs["foot_omega"], logs["contact"], logs["stance"],
+                               float(wc.config.foot_radius), float(t[1] - t[0]))
+             if n > 1 else np.zeros(len(feet_names)))
     st = logs["step_time"][logs["qp_ok"]] if n else np.zeros(0)
     base = logs["base_pos"]
     distance = float(base[-1, 0] - base[0, 0]) if n else 0.0
@@ -614,6 +725,7 @@ def _walk_summary(logs, wc, planner, fell, fall_reason, wall, feet_names) -> dic
         "tau_ratio_max": float(tau_ratio.max()) if n else 0.0,
         "foot_slip_max": float(slip.max()),
         "foot_slip": {f: float(s) for f, s in zip(feet_names, slip)},
+        "contact_slip_max": float(cslip.max()),
         "stance_contact_lost_ticks": lost,
         "early_touchdowns": len(logs["touchdowns"]),
         "qp_failures": int(wc.failures),
@@ -641,6 +753,7 @@ def run_stand(
     com_level: str = "acceleration",
     verbose: bool = True,
     progress: bool = False,
+    settled_start: bool = True,
     sim=None,
 ) -> StandResult:
     """Standing balance: all feet in contact, CoM and trunk orientation held at the initial
@@ -648,9 +761,10 @@ def run_stand(
     (vs limits) and the contact forces (simulator vs controller)."""
     config = load_config(config_name) if isinstance(config_name, str) else config_name
     sim = _make_sim(config, sim)
-    q0 = reference_configuration(config, sim.pin_model)
+    ckw = dict(formulation=formulation, solver=solver, com_level=com_level)
+    q0 = settled_configuration(sim, config, **ckw) if settled_start else reference_configuration(config, sim.pin_model)
     sim.reset(q0)
-    wc = WalkController(config, sim.urdf_text, formulation, solver, com_level)
+    wc = WalkController(config, sim.urdf_text, **ckw)
     q, v = sim.state()
     com0, feet0 = wc.start(q, v, q_posture=q0)
     n = int(round(duration / sim.timestep))

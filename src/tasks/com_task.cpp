@@ -19,8 +19,9 @@ void CoMTaskBase::set_reference(const Vector3d& position, const Vector3d& veloci
 
 Vector3d CoMTaskBase::reference_acceleration(const RobotState& state) {
   error_ = c_des_ - state.com();
+  const Vector3d velocity_error = v_des_ - state.com_velocity();
   Vector3d a_ref;
-  pd_reference(error_, v_des_ - state.com_velocity(), a_des_, a_ref);
+  pd_reference(error_, velocity_error, a_des_, a_ref);
   return a_ref;
 }
 

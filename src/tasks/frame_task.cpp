@@ -62,8 +62,9 @@ void FrameTask::compute(const RobotState& state, const ContactSet&, LinearRows& 
   const int r0 = first_row(type_);
   rows.resize(dim_, state.robot().nv(), 0, 0);
   rows.A_qdd = J_.middleRows(r0, dim_);
-  pd_reference(error_.segment(r0, dim_), v_des_.segment(r0, dim_) - velocity.segment(r0, dim_),
-               a_des_.segment(r0, dim_), rows.lower);
+  const Vector6d velocity_error = v_des_ - velocity;  // fixed size: no temporary on the heap
+  pd_reference(error_.segment(r0, dim_), velocity_error.segment(r0, dim_), a_des_.segment(r0, dim_),
+               rows.lower);
   rows.lower -= drift.segment(r0, dim_);
   rows.upper = rows.lower;
   apply_mask(rows);

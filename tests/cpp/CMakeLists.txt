@@ -9,3 +9,9 @@ add_executable(wbid_tests
 target_link_libraries(wbid_tests PRIVATE wbid GTest::gtest_main)
 target_compile_definitions(wbid_tests PRIVATE WBID_ROBOTS_DIR="${WBID_ROBOTS_DIR}")
 gtest_discover_tests(wbid_tests DISCOVERY_TIMEOUT 60)
+
+# Its own executable: it replaces malloc for the whole process.
+add_executable(wbid_allocation_tests test_allocations.cpp)
+target_link_libraries(wbid_allocation_tests PRIVATE wbid GTest::gtest_main)
+target_compile_definitions(wbid_allocation_tests PRIVATE WBID_ROBOTS_DIR="${WBID_ROBOTS_DIR}")
+gtest_discover_tests(wbid_allocation_tests DISCOVERY_TIMEOUT 60)

@@ -17,7 +17,8 @@ struct QpProblem {
   int n_in() const { return static_cast<int>(l.size()); }
   /// Sizes (no allocation when unchanged) and zeroes everything; l = -inf, u = +inf.
   void resize(int n, int n_eq, int n_in);
-  double objective(const VectorXd& y) const { return 0.5 * y.dot(H * y) + g.dot(y); }
+  /// (A lazy product: no temporary on the heap.)
+  double objective(const VectorXd& y) const { return 0.5 * y.dot(H.lazyProduct(y)) + g.dot(y); }
 };
 
 enum class QpStatus { Solved, Infeasible, MaxIterations, NumericalError };

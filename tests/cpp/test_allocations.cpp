@@ -1,0 +1,114 @@
+// The control step allocates no heap memory after warm-up, contact switches included.
+// malloc is interposed in this executable (glibc: the real one is __libc_malloc); Eigen and
+// operator new both go through it.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
+
+#include "wbid/wbid.hpp"
+
+extern "C" void* __libc_malloc(size_t);
+extern "C" void* __libc_calloc(size_t, size_t);
+extern "C" void* __libc_realloc(void*, size_t);
+
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+}  // namespace
+
+extern "C" void* malloc(size_t n) {
+  if (counting.load(std::memory_order_relaxed)) {
+    allocations.fetch_add(1, std::memory_order_relaxed);
+    if (std::getenv("WBID_ALLOC_TRAP")) raise(SIGTRAP);  // debug: where does it allocate?
+  }
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(size_t n, size_t m) {
+  if (counting.load(std::memory_order_relaxed)) {
+    allocations.fetch_add(1, std::memory_order_relaxed);
+    if (std::getenv("WBID_ALLOC_TRAP")) raise(SIGTRAP);
+  }
+  return __libc_calloc(n, m);
+}
+extern "C" void* realloc(void* p, size_t n) {
+  if (counting.load(std::memory_order_relaxed)) {
+    allocations.fetch_add(1, std::memory_order_relaxed);
+    if (std::getenv("WBID_ALLOC_TRAP")) raise(SIGTRAP);
+  }
+  return __libc_realloc(p, n);
+}
+
+using namespace wbid;
+
+namespace {
+const std::string kRobots = WBID_ROBOTS_DIR;
+const char* kFeet[] = {"lf_foot", "lh_foot", "rf_foot", "rh_foot"};
+
+long count_allocations(const std::function<void()>& f) {
+  allocations = 0;
+  counting = true;
+  f();
+  counting = false;
+  return allocations.load();
+}
+}  // namespace
+
+TEST(Allocations, InterposerCounts) {
+  EXPECT_GE(count_allocations([] {
+              VectorXd x(100);
+              x.setOnes();
+              EXPECT_EQ(x.sum(), 100.0);
+            }),
+            1);
+}
+
+TEST(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
+  RobotModel robot = RobotModel::from_urdf(kRobots + "/hyq_description/robots/hyq_no_sensors.urdf");
+  robot.load_srdf(kRobots + "/hyq_description/srdf/hyq.srdf");
+  Controller controller(robot);
+  auto com = std::make_shared<CoMTask>("com", 1.0);
+  com->set_kp(100.0);
+  com->set_kd(20.0);
+  auto posture = std::make_shared<PostureTask>(robot, "posture", 1e-2);
+  auto trunk = std::make_shared<FrameTask>(robot, "trunk", "trunk", 0.5, FrameTaskType::Orientation);
+  auto swing = std::make_shared<FrameTask>(robot, "rh_foot", "swing", 1.0, FrameTaskType::Position);
+  controller.add_task(com);
+  controller.add_task(posture);
+  controller.add_task(trunk);
+  controller.add_task(swing);
+  std::vector<std::shared_ptr<Contact>> contacts;
+  for (const char* foot : kFeet) {
+    contacts.push_back(std::make_shared<PointContact>(robot, foot));
+    controller.add_contact(contacts.back());
+  }
+  const VectorXd q0 = robot.reference_configuration("standing");
+  posture->set_reference_from_configuration(q0);
+  VectorXd q = q0, v = VectorXd::Zero(robot.nv());
+  controller.update(q, v);
+  const Vector3d c0 = controller.state().com();
+
+  auto tick = [&](int k) {
+    q.tail(12) = q0.tail(12) + 1e-3 * std::sin(0.01 * k) * VectorXd::Ones(12);
+    com->set_reference(c0 + Vector3d(0, 0.02 * std::sin(0.003 * k), 0));
+    const Solution& sol = controller.step(q, v);
+    ASSERT_TRUE(sol.ok()) << sol.message;
+  };
+  // Warm-up: every shape once (4 feet, then 3 feet with the swing task on).
+  for (int k = 0; k < 5; ++k) tick(k);
+  controller.remove_contact("rh_foot");
+  swing->set_weight(1.0);
+  for (int k = 0; k < 5; ++k) tick(k);
+  controller.add_contact(contacts[3]);
+
+  const long n = count_allocations([&] {
+    for (int k = 0; k < 200; ++k) {
+      if (k == 100) controller.remove_contact("rh_foot");  // lift-off
+      tick(k);
+    }
+    controller.add_contact(contacts[3]);  // touchdown
+    for (int k = 0; k < 50; ++k) tick(k);
+  });
+  EXPECT_EQ(n, 0) << "heap allocations in 250 control steps";
+}
