@@ -32,6 +32,7 @@ add_library(wbid SHARED
   src/tasks/com_task.cpp
   src/tasks/regularization_tasks.cpp
   src/contacts/contact.cpp
+  src/contacts/compliant_contact.cpp
   src/contacts/friction_cone.cpp
   src/constraints/joint_limits.cpp
   src/constraints/torque_limits.cpp

@@ -231,6 +231,7 @@ const Solution& Controller::solve() {
                     ", inequality " + std::to_string(in_err) + ")");
   ws.formulation.recover(result.y, state_, contacts_, sol.qdd, sol.tau, sol.f);
   if (!sol.tau.allFinite()) return fail(ws, SolveStatus::NumericalError, "non-finite torques");
+  for (int i = 0; i < contacts_.size(); ++i) contacts_[i].advance(sol.qdd);
   sol.status = SolveStatus::Solved;
   sol.message.clear();
   return sol;

@@ -124,6 +124,8 @@ void Formulation::build(const RobotState& state, const ContactSet& contacts,
     const Contact& c = contacts[i];
     eq_blocks_.push_back({"contact", row, c.motion_dim(), nullptr, &c});
     qp.A.block(row, 0, c.motion_dim(), nv) = c.motion_jacobian();
+    if (c.couples_force())
+      qp.A.block(row, f0 + contacts.offset(i), c.motion_dim(), c.force_dim()) = c.motion_force_matrix();
     qp.b.segment(row, c.motion_dim()) = c.motion_rhs();
     row += c.motion_dim();
   }

@@ -46,6 +46,25 @@ void bind_contacts(nb::module_& m) {
            "robot"_a, "frame"_a, "length"_a, "width"_a, "name"_a = "", "mu"_a = 0.7)
       .def(nb::init<const RobotModel&, const std::string&, const std::vector<Vector3d>&, std::string, double>(),
            "robot"_a, "frame"_a, "points"_a, "name"_a = "", "mu"_a = 0.7);
+  nb::class_<CompliantContact, Contact>(
+      m, "CompliantContact",
+      "Point contact on soft ground: f_n = K eps + D eps_dot with the penetration eps propagated "
+      "from the previous ticks (eps_k = 2 eps_{k-1} - eps_{k-2} - dt^2 n.(J qdd + Jdot qd)); "
+      "tangential motion rigid; friction cone on f.")
+      .def(nb::init<const RobotModel&, const std::string&, double, double, double, std::string, double,
+                    const Vector3d&>(),
+           "robot"_a, "frame"_a, "stiffness"_a, "damping"_a, "dt"_a = 1e-3, "name"_a = "", "mu"_a = 0.7,
+           "normal"_a = Vector3d::UnitZ())
+      .def("set_stiffness", &CompliantContact::set_stiffness, "K"_a, "D"_a)
+      .def_prop_ro("stiffness", &CompliantContact::stiffness)
+      .def_prop_ro("damping", &CompliantContact::damping)
+      .def_prop_ro("dt", &CompliantContact::dt)
+      .def("set_penetration", &CompliantContact::set_penetration, "penetration"_a, "rate"_a = 0.0,
+           "Sets the propagated penetration state (m, m/s).")
+      .def_prop_ro("penetration", &CompliantContact::penetration)
+      .def_prop_ro("penetration_rate", &CompliantContact::penetration_rate)
+      .def("model_force", &CompliantContact::model_force, "penetration"_a, "rate"_a,
+           "K penetration + D rate.");
 }
 
 }  // namespace wbid::python

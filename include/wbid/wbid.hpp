@@ -2,6 +2,7 @@
 // All of wbid's public API.
 #include "wbid/constraints/joint_limits.hpp"
 #include "wbid/constraints/torque_limits.hpp"
+#include "wbid/contacts/compliant_contact.hpp"
 #include "wbid/contacts/contact.hpp"
 #include "wbid/controller.hpp"
 #include "wbid/formulation.hpp"

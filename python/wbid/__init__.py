@@ -20,6 +20,7 @@ from ._wbid import (  # noqa: F401
     BaseType,
     CoMForceTask,
     CoMTask,
+    CompliantContact,
     ConeApproximation,
     Contact,
     ContactForceTask,

@@ -68,7 +68,7 @@ def plot_walk(result, path: str | pathlib.Path, every: int = 5, dpi: int = 110) 
         if len(poly) == 3:  # three-leg support (swing phases)
             k = min(np.searchsorted(t, t0), len(t) - 1)
             c = colors[int(sf[k]) % len(colors)] if sf[k] >= 0 else "0.5"
-            ax.fill(poly[:, 0], poly[:, 1], color=c, alpha=0.08, lw=0)
+            ax.fill(poly[:, 0], poly[:, 1], color=c, alpha=0.04, lw=0)
             ax.plot(*np.vstack([poly, poly[:1]]).T, color=c, alpha=0.35, lw=0.6)
     ax.plot(L["com_ref"][s, 0], L["com_ref"][s, 1], "k--", lw=1.0, label="CoM reference")
     ax.plot(L["com"][s, 0], L["com"][s, 1], "r-", lw=1.2, label="CoM (sim)")

@@ -13,7 +13,10 @@ Contact switching (per tick, from the planner's :class:`~wbid.gait.GaitReference
 
 * "unload": the stepping foot's maximum normal force is ``load · f_nominal`` (``load`` ramps
   smoothly 1 → 0), so its force goes to zero before the contact is removed (no torque jump);
-* lift-off (first tick of "swing"): the contact is removed and the swing task added;
+* lift-off (first tick of "swing"): the contact is removed and the swing task added; its
+  reference is the planner's swing trajectory plus the offset between the foot and its planned
+  foothold at lift-off (a spherical foot rolls a few mm during stance), blended out over the
+  swing;
 * touchdown: :func:`run_walk` reports it to the planner as soon as the simulator sees the swinging
   foot touch the ground in the second half of the swing (early touchdown, the plan is shifted),
   otherwise it happens at the planned end of the swing; the swing task is removed and the
@@ -22,8 +25,14 @@ Contact switching (per tick, from the planner's :class:`~wbid.gait.GaitReference
 :func:`run_walk` runs the simulator loop at the simulator's rate (1 kHz): state from the sim →
 controller → ``sim.step(tau)``. When the QP fails (``sol.ok`` False) the failure is counted and
 the torques of the previous tick are sent again (zeros if the very first solve fails).
-All metrics of the summary are measured on the *simulator* state (feet positions and contact
-forces from MuJoCo, the CoM from the simulated configuration), not on the controller's output.
+All metrics of the summary are measured on the *simulator* (MuJoCo's robot CoM, foot sites,
+contact forces and base pose), not on the controller's output.
+
+Two modelling details matter in simulation: the URDF joint damping, which MuJoCo applies and
+the controller's rigid-body model lacks, is compensated (``D q̇`` added to the torques); and the
+robot is spawned with its feet already pressed into the soft ground by their static penetration
+(:func:`settled_configuration`), otherwise it drops ≈ 2 mm (HyQ) and the feet slide while it
+lands.
 """
 
 from __future__ import annotations
@@ -36,7 +45,7 @@ from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
 
-from .gait import CrawlParams, CrawlPlanner, GaitReference, smooth_ramp
+from .gait import CrawlParams, CrawlPlanner, GaitReference
 from .robots import ControllerGains, RobotConfig, load_config, reference_configuration
 
 __all__ = [
@@ -47,6 +56,8 @@ __all__ = [
     "run_walk",
     "run_stand",
     "format_summary",
+    "joint_damping",
+    "settled_configuration",
 ]
 
 GRAVITY = 9.81
@@ -259,7 +270,9 @@ class WalkController:
         for f in self.feet:
             if f in ref.stance:
                 if self.in_swing(f) or not self.ctrl.has_contact(f):
-                    self.touch_down(f, load=ref.load[f])
+                    # drift reference: where the foot is (last state the controller saw)
+                    pos = np.array(self.ctrl.state.frame_position(self.foot_ids[f]))
+                    self.touch_down(f, pos, load=ref.load[f])
                 self.contacts[f].set_normal_force_bounds(0.0, max(0.0, min(1.0, ref.load[f])) * self.f_nominal)
             else:
                 if not self.in_swing(f):
@@ -268,7 +281,7 @@ class WalkController:
                     start = ph.foot_start if ph.kind == "swing" and ph.foot_start is not None else None
                     self._swing_offset[f] = (
                         np.array(self.ctrl.state.frame_position(self.foot_ids[f])) - start
-                        if start is not None and self.ctrl.state is not None else np.zeros(3)
+                        if start is not None else np.zeros(3)
                     )
                 if ref.swing_foot == f and ref.swing_pos is not None:
                     p, v, a = self._swing_reference(f, ref)
@@ -320,12 +333,17 @@ class WalkController:
 class WalkResult:
     """Logs and summary of one :func:`run_walk`.
 
-    ``logs`` (numpy arrays, one row per control tick): t, com, com_ref, com_vel, base_pos,
-    base_height, feet (n, 4, 3, sim sites), swing_ref (n, 3, NaN when no swing), swing_foot
-    (index in ``feet_names`` or -1), stance (n, 4, planned), contact (n, 4, sim),
-    forces (n, 4, 3, sim, ground on foot), tau (n, na, sent), qp_ok (n), step_time (n, µs),
-    support (list of (k, 2) support polygons, one per phase, with their start times in
-    ``support_t``).
+    ``logs`` (numpy arrays, one row per control tick, ``nf`` feet in ``feet_names`` order):
+    t (plan time), com (MuJoCo's robot CoM), com_ref, com_vel, base_pos, base_height,
+    feet (n, nf, 3: MuJoCo foot sites), foot_omega (n, nf, 3: foot angular velocities, world),
+    swing_ref (n, 3: the swing task's reference, NaN when no foot swings), swing_foot (index in
+    ``feet_names`` or -1), stance and load (n, nf: planned), contact (n, nf: MuJoCo contact),
+    forces (n, nf, 3: MuJoCo, ground on foot, world), ctrl_forces (n, nf, 3: the QP's),
+    tau (n, na: torques sent), qp_ok (n), step_time and solve_time (n, µs: ``sol.timings``),
+    support (list of (k, 2) support polygons, one per phase, starting at ``support_t``),
+    touchdowns (list of (t, foot, t − planned end) of the early touchdowns reported).
+
+    ``summary``: see :func:`run_walk`.
     """
 
     robot: str
@@ -363,7 +381,7 @@ _UNITS = {
     "com_err_xy_max": "m", "com_err_xy_rms": "m", "com_err_3d_max": "m", "com_err_3d_rms": "m",
     "swing_err_max": "m", "foot_slip_max": "m", "contact_slip_max": "m", "step_time_median_us": "µs",
     "step_time_p99_us": "µs", "base_height_min": "m", "base_height_max": "m",
-    "base_drift": "m",
+    "base_drift": "m", "planned_distance": "m", "com_drift": "m",
 }
 
 
@@ -457,6 +475,7 @@ def run_walk(
     com_level: str = "acceleration",
     plot: Optional[str | pathlib.Path] = None,
     video: Optional[str | pathlib.Path] = None,
+    video_options: Optional[dict] = None,
     progress: bool = True,
     step_length: Optional[float] = None,
     step_height: Optional[float] = None,
@@ -479,11 +498,28 @@ def run_walk(
     (``stop_on_fall``) when the robot falls: base height outside [0.5, 1.5] × nominal, or a
     non-foot body touching the ground.
 
-    ``plot``: PNG path for :func:`wbid.plots.plot_walk`; ``video``: MP4 path (GIF fallback).
+    ``plot``: PNG path for :func:`wbid.plots.plot_walk`; ``video``: MP4 path (GIF fallback),
+    ``video_options``: keyword arguments of :class:`wbid.sim.video.VideoRecorder` (fps, width,
+    height, camera distance/azimuth/elevation).
     ``settled_start``: spawn with the feet pressed into the ground by their static
     penetration (see :func:`settled_configuration`) instead of just touching it.
     ``gait_overrides``: extra :class:`~wbid.gait.CrawlParams` fields (e.g. com_margin).
-    ``callback(tick, walk_controller, solution)`` is called after every control step.
+    ``callback(tick, walk_controller, solution)`` is called after every control step (after
+    ``sim.step``).
+
+    Summary (all from the simulator unless said otherwise):
+        distance (base x displacement, m), planned_distance, duration (s), mean_speed;
+        com_err_{xy,3d}_{max,rms}: |MuJoCo CoM − planner reference|;
+        swing_err_max: |swing foot site − swing task reference| over the swings;
+        tau_ratio_max: max |τ sent| / effort limit;
+        foot_slip_max / foot_slip (per foot): largest horizontal displacement of a foot site
+        from where its stance contact began, while planned in stance and in MuJoCo contact
+        (includes the rolling of a spherical foot); contact_slip_max: the same with the rolling
+        removed (the actual sliding of the touching point);
+        stance_contact_lost_ticks: ticks where a fully loaded planned-stance foot had no
+        contact; early_touchdowns; qp_failures; step_time_{median,p99}_us (``sol.timings.total``
+        of the solved ticks; wall time, so it depends on the machine's load);
+        base_height_{min,max}; fell, fall_reason; ticks; wall_time (s).
     """
     config = load_config(config_name) if isinstance(config_name, str) else config_name
     sim = _make_sim(config, sim)
@@ -531,7 +567,7 @@ def run_walk(
     if video is not None:
         from .sim.video import VideoRecorder
 
-        recorder = VideoRecorder(sim, video)
+        recorder = VideoRecorder(sim, video, **(video_options or {}))
 
     bar = None
     if progress:

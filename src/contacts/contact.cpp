@@ -27,6 +27,7 @@ Contact::Contact(const RobotModel& robot, std::string name, const std::string& f
   Jf_.setZero(force_dim(), nv);
   Jtmp_.setZero(6, nv);
   G_.setZero(motion_dim_, force_dim());
+  F_.setZero(motion_dim_, force_dim());
   rhs_.setZero(motion_dim_);
 }
 
@@ -102,7 +103,7 @@ void Contact::inequalities(Eigen::Ref<MatrixXd> A, Eigen::Ref<VectorXd> lower,
     upper.segment(k * i, k).setZero();
     A.block(k * np, 3 * i, 1, 3) = normal_.transpose();  // total normal force
   }
-  lower[k * np] = fmin_;
+  lower[k * np] = normal_force_lower_bound();
   upper[k * np] = fmax_;
 }
 

@@ -43,9 +43,13 @@ class Contact {
   void reset_reference() { has_reference_ = false; }
 
   /// Per-tick kinematics of the contact from the state.
-  void compute(const RobotState& state);
-  /// Motion constraint J q̈ = rhs.
+  virtual void compute(const RobotState& state);
+  /// After a successful solve: contacts with an internal state (compliant ones) advance it.
+  virtual void advance(const Eigen::Ref<const VectorXd>& qdd) {}
+  /// Contact equality rows J q̈ + F f = rhs (F = 0 for a rigid contact).
   const MatrixXd& motion_jacobian() const { return J_; }
+  const MatrixXd& motion_force_matrix() const { return F_; }
+  bool couples_force() const { return couples_force_; }
   const VectorXd& motion_rhs() const { return rhs_; }
   /// force_dim x nv: generalized force of the contact = J_fᵀ f.
   const MatrixXd& force_jacobian() const { return Jf_; }
@@ -64,6 +68,8 @@ class Contact {
           std::vector<Vector3d> points);
   /// World normal of the cones at the current state.
   virtual Vector3d current_normal(const RobotState& state) const = 0;
+  /// Lower bound of the total normal force this tick.
+  virtual double normal_force_lower_bound() const { return fmin_; }
 
   std::string name_;
   int frame_;
@@ -76,8 +82,9 @@ class Contact {
   Vector3d p_ref_ = Vector3d::Zero();
   Matrix3d R_ref_ = Matrix3d::Identity();
   Vector3d normal_ = Vector3d::UnitZ();
-  MatrixXd J_, Jf_, G_, Jtmp_;
+  MatrixXd J_, Jf_, G_, Jtmp_, F_;
   VectorXd rhs_;
+  bool couples_force_ = false;
 };
 
 class PointContact : public Contact {

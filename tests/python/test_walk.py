@@ -1,0 +1,139 @@
+"""Static walk (crawl) of HyQ, Solo12 and Go2 in MuJoCo with the wbid controller.
+
+Acceptance criteria, measured on the *simulator* (MuJoCo CoM, foot sites, contact forces and
+base pose), not on the controller's own output:
+  walked distance (base x) >= 1 m (HyQ) / 0.5 m (Solo12, Go2), no fall (base height within
+  [0.5, 1.5] x nominal, no non-foot ground contact), CoM tracking RMS < 2 cm, no QP failure,
+  stance-foot horizontal displacement < 1 cm.
+The walks take ~10 s each (1 kHz, 35 / 22 / 18 s simulated).
+"""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+wbid = pytest.importorskip("wbid._wbid")
+
+from wbid.cli import main  # noqa: E402
+from wbid.walk import WalkController, run_stand, run_walk  # noqa: E402
+
+CRITERIA = dict(com_rms=0.02, slip=0.01)
+
+
+def check_acceptance(result, min_distance):
+    s = result.summary
+    print("\n" + result.format_summary())
+    assert not s["fell"], s["fall_reason"]
+    assert s["qp_failures"] == 0
+    assert s["distance"] >= min_distance - 2e-3  # planned exactly min_distance
+    assert s["com_err_xy_rms"] < CRITERIA["com_rms"]
+    assert s["com_err_3d_rms"] < CRITERIA["com_rms"]
+    assert s["foot_slip_max"] < CRITERIA["slip"]
+    # recompute the key figures from the raw simulator logs
+    L = result.logs
+    assert L["base_pos"][-1, 0] - L["base_pos"][0, 0] == pytest.approx(s["distance"])
+    err = np.linalg.norm(L["com"] - L["com_ref"], axis=1)
+    assert np.sqrt(np.mean(err**2)) == pytest.approx(s["com_err_3d_rms"])
+    assert np.all(L["qp_ok"])
+    # every foot stepped, and a swinging foot is off the ground (simulator contact force ~ 0)
+    sf = L["swing_foot"]
+    assert set(np.unique(sf[sf >= 0])) == set(range(len(result.feet_names)))
+    idx = np.nonzero(sf >= 0)[0]
+    weight = result.logs["forces"][0, :, 2].sum()
+    assert np.percentile(L["forces"][idx, sf[idx], 2], 95) < 0.01 * weight
+
+
+@pytest.fixture(scope="module")
+def hyq_walk():
+    return run_walk("hyq", distance=1.0, progress=False)
+
+
+def test_walk_hyq_one_metre(hyq_walk):
+    check_acceptance(hyq_walk, 1.0)
+    s = hyq_walk.summary
+    assert s["swing_err_max"] < 0.01
+    assert s["tau_ratio_max"] < 1.0
+    assert s["stance_contact_lost_ticks"] == 0
+
+
+def test_walk_solo12_half_metre():
+    check_acceptance(run_walk("solo12", distance=0.5, progress=False), 0.5)
+
+
+def test_walk_go2_half_metre():
+    check_acceptance(run_walk("go2", distance=0.5, progress=False), 0.5)
+
+
+@pytest.mark.parametrize(
+    "formulation, solver, com_level",
+    [("full", "eiquadprog", "acceleration"), ("reduced", "proxqp", "force"), ("full", "proxqp", "force")],
+)
+def test_walk_hyq_variants(formulation, solver, com_level):
+    r = run_walk("hyq", distance=0.3, formulation=formulation, solver=solver, com_level=com_level,
+                 progress=False)
+    check_acceptance(r, 0.3)
+
+
+def test_walk_unloads_before_lift_off(hyq_walk):
+    """The load ramp drives the stepping foot's force to ~0 before its contact is removed, so the
+    torques do not jump at lift-off."""
+    L = hyq_walk.logs
+    sf = L["swing_foot"]
+    lift = np.nonzero((sf[1:] >= 0) & (sf[:-1] < 0))[0] + 1
+    assert len(lift) >= 4
+    dtau = np.abs(np.diff(L["tau"], axis=0)).max(axis=1)
+    tau_max = np.abs(L["tau"]).max()
+    for k in lift:
+        foot = sf[k]
+        assert L["ctrl_forces"][k - 1, foot, 2] < 1.0  # N, controller force just before
+        assert dtau[k - 1 : k + 2].max() < 0.02 * tau_max
+
+
+def test_walk_controller_sends_previous_torques_on_qp_failure():
+    from wbid.sim import MujocoSim
+
+    sim = MujocoSim("solo12")
+    wc = WalkController(sim.config, sim.urdf_text)
+    q, v = sim.state()
+    wc.start(q, v)
+    tau0, sol = wc.step(q, v)
+    assert sol.ok and wc.failures == 0
+    # an impossible normal force on every foot: torque limits make the QP infeasible
+    for c in wc.contacts.values():
+        c.set_normal_force_bounds(1e7, 1e7)
+    tau1, sol = wc.step(q, v)
+    assert not sol.ok
+    assert wc.failures == 1
+    np.testing.assert_array_equal(tau1, tau0)
+
+
+def test_stand_balances_and_reports():
+    r = run_stand("go2", duration=1.0, verbose=False)
+    s = r.summary
+    assert s["qp_failures"] == 0
+    assert s["total_fz_over_mg"] == pytest.approx(1.0, abs=0.01)
+    assert s["com_drift"] < 2e-3
+    assert s["foot_slip_max"] < 1e-3
+
+
+def test_plot_and_video(tmp_path):
+    pytest.importorskip("matplotlib")
+    r = run_walk("solo12", steps=4, progress=False, plot=tmp_path / "walk.png",
+                 video=tmp_path / "walk.mp4", video_options=dict(fps=10, width=320, height=240))
+    assert (tmp_path / "walk.png").stat().st_size > 10_000
+    assert r.video_path is not None and r.video_path.exists() and r.video_path.stat().st_size > 1000
+    assert not r.summary["fell"]
+
+
+def test_cli_stand_smoke(capsys):
+    assert main(["stand", "--duration", "0.3"]) == 0
+    out = capsys.readouterr().out
+    assert "hyq stand" in out and "contact forces" in out and "lf_kfe_joint" in out
+
+
+def test_cli_walk_smoke(capsys, tmp_path):
+    png = tmp_path / "w.png"
+    assert main(["walk", "--robot", "solo12", "--steps", "4", "--no-progress", "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert "solo12 walk" in out and "com_err_xy_rms" in out
+    assert png.exists()
