@@ -21,6 +21,7 @@ find_package(pinocchio 4 REQUIRED)
 find_package(eiquadprog REQUIRED)
 # Without the component, proxsuite also loads `vectorized`, which needs simde (absent here).
 find_package(proxsuite CONFIG REQUIRED COMPONENTS proxsuite)
+include(cmake/daqp.cmake)
 
 add_library(wbid SHARED
   src/robot_model.cpp
@@ -40,6 +41,7 @@ add_library(wbid SHARED
   src/solvers/qp_solver.cpp
   src/solvers/eiquadprog_solver.cpp
   src/solvers/proxqp_solver.cpp
+  src/solvers/daqp_solver.cpp
   src/controller.cpp
 )
 add_library(wbid::wbid ALIAS wbid)
@@ -48,6 +50,10 @@ target_link_libraries(wbid
   PUBLIC Eigen3::Eigen
   PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers eiquadprog::eiquadprog
           proxsuite::proxsuite)
+if(WBID_HAVE_DAQP)
+  target_link_libraries(wbid PRIVATE wbid_daqp)
+  target_compile_definitions(wbid PRIVATE WBID_HAVE_DAQP)
+endif()
 # No -march=native: the wheels are baseline x86-64; a different Eigen alignment breaks their ABI.
 target_compile_options(wbid PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
 set_target_properties(wbid PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)

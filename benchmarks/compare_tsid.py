@@ -239,7 +239,8 @@ class WbidRunner:
         t0 = time.perf_counter()
         sol = self.ctrl.step(q, v)
         t1 = time.perf_counter()
-        return sol.tau, sol.ok, sol.timings.total, 1e6 * (t1 - t0), None
+        tm = sol.timings
+        return sol.tau, sol.ok, tm.total, 1e6 * (t1 - t0), (tm.update + tm.build, tm.solve)
 
 
 # ---------------------------------------------------------------- TSID
@@ -305,7 +306,6 @@ class TsidRunner:
         self.in_swing = None
         self.pin, self.model = pin, self.robot.model()
         self.pdata = self.model.createData()
-        self.last_t = 0.0
 
     def dims(self):
         return int(self.form.nVar), int(self.form.nEq), int(self.form.nIn)
@@ -371,7 +371,7 @@ def run_problem(name, libs, steps, warmup, block):
     total = warmup + steps
     rec = {r.name: {"tau": np.zeros((total, sc.na)), "ok": np.zeros(total, bool),
                     "lib_us": np.full(total, np.nan), "wall_us": np.zeros(total),
-                    "cpd_us": np.full(total, np.nan), "solve_us": np.full(total, np.nan)}
+                    "build_us": np.full(total, np.nan), "solve_us": np.full(total, np.nan)}
            for r in runners}
     states = [sc.state(k) for k in range(total)]
     dims = {}
@@ -388,7 +388,7 @@ def run_problem(name, libs, steps, warmup, block):
                     if lib_us is not None:
                         R["lib_us"][k] = lib_us
                     if parts is not None:
-                        R["cpd_us"][k], R["solve_us"][k] = parts
+                        R["build_us"][k], R["solve_us"][k] = parts
                     if k == 0:  # all contacts active at k == 0 in every problem
                         dims[r.name] = r.dims()
     finally:
@@ -399,7 +399,7 @@ def run_problem(name, libs, steps, warmup, block):
         if isinstance(r, TsidRunner):
             rec[r.name]["overhead_us"] = np.array(r.binding_overhead_us())
     for R in rec.values():
-        for key in ("tau", "ok", "lib_us", "wall_us", "cpd_us", "solve_us"):
+        for key in ("tau", "ok", "lib_us", "wall_us", "build_us", "solve_us"):
             R[key] = R[key][warmup:]
     return rec
 
@@ -415,10 +415,11 @@ def stats(x):
 def report(results, load):
     rows = []
     hdr = (f"{'problem':15} {'lib':5} {'n/eq/in':>9} {'C++ med':>8} {'C++ p99':>8} {'py med':>8} "
-           f"{'py p99':>8} {'parts (med)':>17}  fail")
+           f"{'py p99':>8} {'build':>6} {'qp':>6}  fail")
     print(f"load average at start: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}  "
           f"({os.cpu_count()} cpus, OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')})")
-    print("times in µs per control step")
+    print("times in µs per control step (medians and p99 over the timed steps); build = model "
+          "update + QP build (TSID: computeProblemData), qp = solve")
     print(hdr)
     for name, rec in results.items():
         row = {"problem": name}
@@ -430,19 +431,16 @@ def report(results, load):
             lm, lp = stats(R["lib_us"])
             wm, wp = stats(R["wall_us"])
             fail = int((~R["ok"]).sum())
-            if lib == "wbid":
-                parts = ""
-            else:
-                parts = f"cpd {stats(R['cpd_us'])[0]:.1f} qp {stats(R['solve_us'])[0]:.1f}"
+            bm, sm = stats(R["build_us"])[0], stats(R["solve_us"])[0]
+            parts = f"{bm:6.1f} {sm:6.1f}"
             cpp = f"{lm:8.1f} {lp:8.1f}" if np.isfinite(lm) else f"{'-':>8} {'-':>8}"
-            print(f"{name:15} {lib:5} {dims:>9} {cpp} {wm:8.1f} {wp:8.1f} {parts:>17}  {fail}")
+            print(f"{name:15} {lib:5} {dims:>9} {cpp} {wm:8.1f} {wp:8.1f} {parts}  {fail}")
             row[lib] = {"dims": dims, "cpp_median_us": lm, "cpp_p99_us": lp,
                         "python_median_us": wm, "python_p99_us": wp, "failures": fail,
-                        "steps": int(R["ok"].size)}
+                        "steps": int(R["ok"].size), "build_median_us": bm,
+                        "solve_median_us": sm}
             if lib == "tsid":
-                row[lib].update(cpd_median_us=stats(R["cpd_us"])[0],
-                                solve_median_us=stats(R["solve_us"])[0],
-                                binding_overhead_est_us=float(R["overhead_us"]))
+                row[lib]["binding_overhead_est_us"] = float(R["overhead_us"])
         rows.append(row)
     if any("wbid" in r and "tsid" in r for r in rows):
         print()

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "wbid/solvers/daqp_solver.hpp"
 #include "wbid/solvers/eiquadprog_solver.hpp"
 #include "wbid/solvers/proxqp_solver.hpp"
 
@@ -29,11 +30,20 @@ const char* to_string(QpStatus status) {
 std::unique_ptr<QpSolver> make_solver(const std::string& name) {
   if (name == "eiquadprog") return std::make_unique<EiquadprogSolver>();
   if (name == "proxqp") return std::make_unique<ProxQpSolver>();
+#ifdef WBID_HAVE_DAQP
+  if (name == "daqp") return std::make_unique<DaqpSolver>();
+#endif
   std::string names;
   for (const auto& n : available_solvers()) names += " '" + n + "'";
   throw std::invalid_argument("wbid: unknown QP solver '" + name + "'; available:" + names);
 }
 
-std::vector<std::string> available_solvers() { return {"eiquadprog", "proxqp"}; }
+std::vector<std::string> available_solvers() {
+#ifdef WBID_HAVE_DAQP
+  return {"eiquadprog", "proxqp", "daqp"};
+#else
+  return {"eiquadprog", "proxqp"};
+#endif
+}
 
 }  // namespace wbid

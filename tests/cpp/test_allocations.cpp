@@ -55,7 +55,7 @@ long count_allocations(const std::function<void()>& f) {
 }
 }  // namespace
 
-TEST(Allocations, InterposerCounts) {
+TEST(AllocationCounter, InterposerCounts) {
   EXPECT_GE(count_allocations([] {
               VectorXd x(100);
               x.setOnes();
@@ -64,10 +64,14 @@ TEST(Allocations, InterposerCounts) {
             1);
 }
 
-TEST(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
+class Allocations : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
   RobotModel robot = RobotModel::from_urdf(kRobots + "/hyq_description/robots/hyq_no_sensors.urdf");
   robot.load_srdf(kRobots + "/hyq_description/srdf/hyq.srdf");
-  Controller controller(robot);
+  ControllerSettings settings;
+  settings.solver = GetParam();
+  Controller controller(robot, settings);
   auto com = std::make_shared<CoMTask>("com", 1.0);
   com->set_kp(100.0);
   com->set_kd(20.0);
@@ -112,3 +116,7 @@ TEST(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
   });
   EXPECT_EQ(n, 0) << "heap allocations in 250 control steps";
 }
+
+// ProxQP allocates in its update; the dual active-set backends do not.
+INSTANTIATE_TEST_SUITE_P(ActiveSetSolvers, Allocations, ::testing::Values("eiquadprog", "daqp"),
+                         [](const auto& info) { return info.param; });

@@ -93,23 +93,28 @@ TEST(Formulations, BackendsAgreeOnHyqStanding) {
     // regularisation of weight w, so this comparison uses w = 1e-5.
     auto a = make(robot, type, "eiquadprog", 4, 1e-5);
     auto b = make(robot, type, "proxqp", 4, 1e-5);
-    for (auto* s : {a.get(), b.get()}) {
+    auto c = make(robot, type, "daqp", 4, 1e-5);
+    for (auto* s : {a.get(), b.get(), c.get()}) {
       s->com->set_reference(Vector3d(0.02, -0.01, 0.6));
       s->posture->set_reference_from_configuration(q);
       s->trunk->set_reference(Vector3d::Zero(), Matrix3d::Identity());
     }
     const Solution& sa = a->controller.step(q, v);
     const Solution& sb = b->controller.step(q, v);
+    const Solution& sc = c->controller.step(q, v);
     ASSERT_TRUE(sa.ok()) << sa.message;
     ASSERT_TRUE(sb.ok()) << sb.message;
+    ASSERT_TRUE(sc.ok()) << sc.message;
     EXPECT_LT((sa.tau - sb.tau).norm() / (1 + sa.tau.norm()), 1e-6);
     EXPECT_LT((sa.f - sb.f).norm() / (1 + sa.f.norm()), 1e-6);
+    EXPECT_LT((sa.tau - sc.tau).norm() / (1 + sa.tau.norm()), 1e-8);
+    EXPECT_LT((sa.f - sc.f).norm() / (1 + sa.f.norm()), 1e-8);
   }
 }
 
 TEST(Formulations, InfeasibleQpReturnsStatusAndZeros) {
   const RobotModel robot = hyq();
-  for (const char* solver : {"eiquadprog", "proxqp"}) {
+  for (const char* solver : {"eiquadprog", "proxqp", "daqp"}) {
     auto s = make(robot, FormulationType::Reduced, solver, 4);
     const VectorXd q = robot.reference_configuration("standing");
     s->com->set_reference(Vector3d(0, 0, 0.6));
@@ -120,7 +125,7 @@ TEST(Formulations, InfeasibleQpReturnsStatusAndZeros) {
     const Solution& bad = s->controller.step(q, VectorXd::Zero(robot.nv()));
     // ProxQP's infeasibility detection needs tolerances that give wrong answers on feasible QPs
     // here: it stops at its iteration limit instead.
-    if (std::string(solver) == "eiquadprog")
+    if (std::string(solver) != "proxqp")
       EXPECT_EQ(bad.status, SolveStatus::Infeasible) << bad.message;
     else
       EXPECT_NE(bad.status, SolveStatus::Solved) << bad.message;

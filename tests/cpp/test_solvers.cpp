@@ -46,24 +46,28 @@ TEST(QpSolvers, EqualityConstrainedMatchesKkt) {
 }
 
 TEST(QpSolvers, BackendsAgreeWithInequalities) {
-  for (unsigned seed = 1; seed <= 20; ++seed) {
-    QpProblem qp = random_qp(15, 3, 20, 100 + seed);
-    qp.b.setZero();  // y = 0 is feasible (l < 0 < u)
-    QpResult a, b;
-    make_solver("eiquadprog")->solve(qp, a);
-    make_solver("proxqp")->solve(qp, b);
-    ASSERT_EQ(a.status, QpStatus::Solved);
-    ASSERT_EQ(b.status, QpStatus::Solved);
-    EXPECT_LT((a.y - b.y).norm(), 1e-6 * (1 + a.y.norm())) << "seed " << seed;
-    // Constraints hold, and an active row sits on its bound.
-    const VectorXd c = qp.C * a.y;
-    EXPECT_LT((qp.A * a.y - qp.b).cwiseAbs().maxCoeff(), 1e-9);
-    EXPECT_GE((c - qp.l).minCoeff(), -1e-9);
-    EXPECT_GE((qp.u - c).minCoeff(), -1e-9);
-    for (int i = 0; i < qp.n_in(); ++i) {
-      if (a.active[i] > 0) EXPECT_NEAR(c[i], qp.u[i], 1e-9);
-      if (a.active[i] < 0) EXPECT_NEAR(c[i], qp.l[i], 1e-9);
-      EXPECT_EQ(a.active[i], b.active[i]) << "row " << i << " seed " << seed;
+  for (const auto& name : available_solvers()) {
+    auto reference = make_solver("eiquadprog");
+    auto solver = make_solver(name);  // one instance: DAQP warm-starts across the seeds
+    for (unsigned seed = 1; seed <= 20; ++seed) {
+      QpProblem qp = random_qp(15, 3, 20, 100 + seed);
+      qp.b.setZero();  // y = 0 is feasible (l < 0 < u)
+      QpResult a, b;
+      reference->solve(qp, a);
+      solver->solve(qp, b);
+      ASSERT_EQ(a.status, QpStatus::Solved);
+      ASSERT_EQ(b.status, QpStatus::Solved) << name;
+      EXPECT_LT((a.y - b.y).norm(), 1e-6 * (1 + a.y.norm())) << name << " seed " << seed;
+      // Constraints hold, and an active row sits on its bound.
+      const VectorXd c = qp.C * b.y;
+      EXPECT_LT((qp.A * b.y - qp.b).cwiseAbs().maxCoeff(), 1e-9) << name;
+      EXPECT_GE((c - qp.l).minCoeff(), -1e-9) << name;
+      EXPECT_GE((qp.u - c).minCoeff(), -1e-9) << name;
+      for (int i = 0; i < qp.n_in(); ++i) {
+        if (b.active[i] > 0) EXPECT_NEAR(c[i], qp.u[i], 1e-9) << name;
+        if (b.active[i] < 0) EXPECT_NEAR(c[i], qp.l[i], 1e-9) << name;
+        EXPECT_EQ(a.active[i], b.active[i]) << name << " row " << i << " seed " << seed;
+      }
     }
   }
 }

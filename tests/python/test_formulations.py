@@ -76,7 +76,7 @@ def test_backends_agree_on_talos_standing():
     """Talos on two 6D soles (4 corner forces each): eiquadprog and ProxQP give the same answer."""
     results = {}
     for formulation in ("full", "reduced"):
-        for solver in ("eiquadprog", "proxqp"):
+        for solver in wbid.available_solvers():
             robot = wbid.load_robot("talos")
             # ProxQP stops on a dual residual of 1e-9: with a force regularisation of curvature w
             # its forces are accurate to ~1e-9 / w, so this comparison uses w = 1e-5.

@@ -108,7 +108,7 @@ def test_redundant_arm_gives_minimum_norm_acceleration():
 
 
 @pytest.mark.parametrize("formulation", FORMULATIONS)
-@pytest.mark.parametrize("solver", ["eiquadprog", "proxqp"])
+@pytest.mark.parametrize("solver", wbid.available_solvers())
 def test_hyq_standing_balances_gravity(formulation, solver):
     """HyQ on four feet: Newton's law for the CoM, feet at rest, and the full dynamics hold."""
     robot, ctrl, q, _ = hyq_standing(formulation, solver)
@@ -123,7 +123,7 @@ def test_hyq_standing_balances_gravity(formulation, solver):
         J = frame_jacobian(model, data, foot)
         np.testing.assert_allclose(J[:3] @ sol.qdd + frame_drift(model, data, foot)[:3], 0, atol=1e-9)
         generalized += J[:3].T @ forces[foot]
-    tol = 1e-9 if solver == "eiquadprog" else 1e-7  # ProxQP's own tolerance is 1e-9
+    tol = 1e-7 if solver == "proxqp" else 1e-9  # ProxQP's own tolerance is 1e-9
     residual = M @ sol.qdd + h - np.concatenate([np.zeros(6), sol.tau]) - generalized
     assert np.abs(residual).max() < tol * np.abs(h).max()
     # Newton: sum f = m (cdd - g), with cdd from Pinocchio's CoM Jacobian and drift.
