@@ -43,9 +43,15 @@ void Formulation::map_rows(const LinearRows& rows, const RobotState& state,
   const int f0 = force_offset(type_, robot);
   out.setZero();
   offset.setZero();
-  if (rows.has_qdd()) out.leftCols(nv) = rows.A_qdd;
-  if (rows.has_f()) out.middleCols(f0, nf) = rows.A_f;
-  if (!rows.has_tau()) return;
+  if (rows.is_selection()) {
+    const int col0 = rows.selection_block == LinearRows::Selection::Qdd ? 0 : f0;
+    for (int i = 0; i < rows.rows(); ++i)
+      if (rows.selection[i] >= 0) out(i, col0 + rows.selection[i]) = 1.0;
+    return;
+  }
+  if (rows.A_qdd.cols()) out.leftCols(nv) = rows.A_qdd;
+  if (rows.A_f.cols()) out.middleCols(f0, nf) = rows.A_f;
+  if (!rows.A_tau.cols()) return;
   if (type_ == FormulationType::Full) {
     out.middleCols(nv, na) = rows.A_tau;
     return;
@@ -60,6 +66,18 @@ void Formulation::add_cost(const LinearRows& rows, double weight, const RobotSta
                            const ContactSet& contacts, QpProblem& qp) {
   const int r = rows.rows(), n = qp.n();
   if (r == 0 || weight == 0.0) return;
+  if (rows.is_selection()) {  // unit rows: the diagonal and g only
+    const int col0 = rows.selection_block == LinearRows::Selection::Qdd
+                         ? 0
+                         : force_offset(type_, state.robot());
+    for (int i = 0; i < r; ++i) {
+      if (rows.selection[i] < 0) continue;
+      const int c = col0 + rows.selection[i];
+      qp.H(c, c) += 2.0 * weight;
+      qp.g[c] -= 2.0 * weight * rows.lower[i];
+    }
+    return;
+  }
   reserve(mapped_, r, n);
   reserve(offset_, r);
   auto A = mapped_.topRows(r);

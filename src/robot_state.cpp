@@ -52,20 +52,21 @@ void RobotState::update(RefConstVector q, RefConstVector v) {
   }
   const auto& model = robot_.pinocchio_model();
   auto& data = impl_->data;
+  // crba in WORLD convention also gives the joint Jacobians data.J and the centroidal momentum
+  // matrix data.Ag, whose linear rows are m J_com.
   pinocchio::crba(model, data, q_, pinocchio::Convention::WORLD);
   M_ = data.M;
   M_.triangularView<Eigen::StrictlyLower>() = M_.transpose().triangularView<Eigen::StrictlyLower>();
+  Jcom_ = data.Ag.topRows<3>() / robot_.mass();
   h_ = pinocchio::nonLinearEffects(model, data, q_, v_);
   // One kinematics pass at q̈ = 0: placements, velocities and the drift accelerations J̇ q̇.
   pinocchio::forwardKinematics(model, data, q_, v_, impl_->zero);
-  pinocchio::computeJointJacobians(model, data);
   pinocchio::updateFramePlacements(model, data);
-  // CoM, its velocity and drift from the kinematics above; Jcom from the joint Jacobians.
-  pinocchio::centerOfMass(model, data, pinocchio::ACCELERATION, true);
+  // CoM, its velocity and its drift J̇_com q̇ from that pass.
+  pinocchio::centerOfMass(model, data, pinocchio::ACCELERATION, false);
   com_ = data.com[0];
   vcom_ = data.vcom[0];
   acom_drift_ = data.acom[0];
-  Jcom_ = pinocchio::jacobianCenterOfMass(model, data, false);
 }
 
 Vector3d RobotState::frame_position(int frame) const { return impl_->data.oMf[frame].translation(); }

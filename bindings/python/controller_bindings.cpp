@@ -115,8 +115,9 @@ void bind_controller(nb::module_& m) {
              return r;
            },
            "qp"_a);
-  m.def("make_solver", &make_solver, "name"_a, "A QP backend by name: 'eiquadprog' or 'proxqp'.");
+  m.def("make_solver", &make_solver, "name"_a, "A QP backend by name: 'eiquadprog', 'proxqp' or 'daqp'.");
   m.def("available_solvers", &available_solvers);
+  m.def("default_solver", &default_solver, "'daqp' where it was built, else 'eiquadprog'.");
 
   nb::class_<Controller>(
       m, "Controller",

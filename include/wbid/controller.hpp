@@ -18,7 +18,8 @@ namespace wbid {
 
 struct ControllerSettings {
   FormulationType formulation = FormulationType::Reduced;
-  std::string solver = "eiquadprog";
+  /// "daqp" where it was built (the fastest here, warm-started), else "eiquadprog".
+  std::string solver = default_solver();
   /// Weight of ‖q̈‖² (0 disables; needs tasks on every direction then).
   double acceleration_regularization = 1e-6;
   /// Weight and kind of the force regularisation fᵀ W f (0 disables).

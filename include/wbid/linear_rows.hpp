@@ -9,21 +9,30 @@
 namespace wbid {
 
 struct LinearRows {
+  /// Unit rows: row i is the variable `selection[i]` of one block (−1: an empty row). The
+  /// formulation then adds them to the QP's diagonal instead of forming dense products.
+  enum class Selection { None, Qdd, F };
+
   MatrixXd A_qdd;  // rows x nv (or 0 columns)
   MatrixXd A_tau;  // rows x na (or 0 columns)
   MatrixXd A_f;    // rows x nf (or 0 columns)
   VectorXd lower, upper;
+  Selection selection_block = Selection::None;
+  Eigen::VectorXi selection;
 
   int rows() const { return static_cast<int>(lower.size()); }
-  bool has_qdd() const { return A_qdd.cols() > 0; }
+  bool has_qdd() const { return A_qdd.cols() > 0 || selection_block == Selection::Qdd; }
   bool has_tau() const { return A_tau.cols() > 0; }
-  bool has_f() const { return A_f.cols() > 0; }
+  bool has_f() const { return A_f.cols() > 0 || selection_block == Selection::F; }
   /// Target of a cost row (lower == upper).
   const VectorXd& b() const { return lower; }
 
   /// Sizes the blocks (0 columns for an absent block) and zeroes them; no allocation when the
   /// sizes are unchanged.
   void resize(int rows, int nqdd, int ntau, int nf);
+  /// Makes the rows unit rows of a block (no dense blocks), bounds ±inf.
+  void resize_selection(int rows, Selection block);
+  bool is_selection() const { return selection_block != Selection::None; }
   /// Sets lower = upper = b for cost rows.
   void set_target(const Eigen::Ref<const VectorXd>& b);
 };

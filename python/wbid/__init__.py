@@ -52,6 +52,7 @@ from ._wbid import (  # noqa: F401
     TorqueTask,
     TrackingTask,
     available_solvers,
+    default_solver,
     make_solver,
 )
 from .loading import load_robot  # noqa: F401

@@ -14,6 +14,8 @@ import argparse
 import sys
 from typing import Optional, Sequence
 
+from ._wbid import available_solvers, default_solver
+
 __all__ = ["main", "build_parser"]
 
 
@@ -31,7 +33,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--steps", type=int, default=None,
                    help="number of foot steps (rounded up to whole gait cycles of 4 steps)")
     w.add_argument("--formulation", choices=["reduced", "full"], default="reduced")
-    w.add_argument("--solver", choices=["eiquadprog", "proxqp"], default="eiquadprog")
+    w.add_argument("--solver", choices=available_solvers(), default=default_solver())
     w.add_argument("--com-level", choices=["acceleration", "force"], default="acceleration",
                    help="CoM task on accelerations (CoMTask) or on contact forces (CoMForceTask)")
     w.add_argument("--step-length", type=float, default=None, help="m per gait cycle (config default)")
@@ -48,7 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--robot", default="hyq", help=f"bundled config ({', '.join(robots)}) or a TOML path")
     s.add_argument("--duration", type=float, default=2.0, help="s")
     s.add_argument("--formulation", choices=["reduced", "full"], default="reduced")
-    s.add_argument("--solver", choices=["eiquadprog", "proxqp"], default="eiquadprog")
+    s.add_argument("--solver", choices=available_solvers(), default=default_solver())
     s.add_argument("--com-level", choices=["acceleration", "force"], default="acceleration")
     return p
 

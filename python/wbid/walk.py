@@ -102,7 +102,7 @@ class WalkController:
         sim_urdf_text: the cleaned URDF text the simulator uses (``sim.urdf_text``); by default
             ``config.urdf_text()`` (the same text).
         formulation: "reduced" | "full" (or a :class:`wbid.FormulationType`).
-        solver: "eiquadprog" | "proxqp".
+        solver: a QP backend of :func:`wbid.available_solvers` (default :func:`wbid.default_solver`).
         com_level: "acceleration" (CoMTask) or "force" (CoMForceTask).
         gains: task weights and gains (default ``config.controller``).
         force_regularization: weight of the contact-force regularisation.
@@ -123,7 +123,7 @@ class WalkController:
         config: RobotConfig | str,
         sim_urdf_text: Optional[str] = None,
         formulation="reduced",
-        solver: str = "eiquadprog",
+        solver: Optional[str] = None,
         com_level: str = "acceleration",
         gains: Optional[ControllerGains] = None,
         force_regularization: float = 1e-6,
@@ -143,7 +143,7 @@ class WalkController:
 
         settings = wbid.ControllerSettings()
         settings.formulation = _formulation(formulation)
-        settings.solver = solver
+        settings.solver = solver or wbid.default_solver()
         settings.force_regularization = force_regularization
         settings.torque_limits = torque_limits
         self.settings = settings
@@ -471,7 +471,7 @@ def run_walk(
     distance: Optional[float] = 1.0,
     steps: Optional[int] = None,
     formulation: str = "reduced",
-    solver: str = "eiquadprog",
+    solver: Optional[str] = None,
     com_level: str = "acceleration",
     plot: Optional[str | pathlib.Path] = None,
     video: Optional[str | pathlib.Path] = None,
@@ -668,7 +668,7 @@ def run_walk(
     logs["touchdowns"] = touchdowns
     summary = _walk_summary(logs, wc, planner, fell, fall_reason, wall, feet_names)
     result = WalkResult(
-        robot=config.name, formulation=str(formulation), solver=solver, com_level=com_level,
+        robot=config.name, formulation=str(formulation), solver=wc.settings.solver, com_level=com_level,
         params=params, feet_names=feet_names, effort_limit=np.array(wc.robot.effort_limit),
         logs=logs, summary=summary, video_path=video_path,
     )
@@ -785,7 +785,7 @@ def run_stand(
     config_name: RobotConfig | str = "hyq",
     duration: float = 2.0,
     formulation: str = "reduced",
-    solver: str = "eiquadprog",
+    solver: Optional[str] = None,
     com_level: str = "acceleration",
     verbose: bool = True,
     progress: bool = False,

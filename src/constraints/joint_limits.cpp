@@ -49,9 +49,8 @@ void JointLimits::set_position_limits(const Eigen::Ref<const VectorXd>& q_min,
 
 void JointLimits::compute(const RobotState& state, const ContactSet&, LinearRows& rows) {
   const int na = static_cast<int>(qdd_max_.size());
-  const int nv = state.robot().nv();
   const double dt = settings_.dt;
-  rows.resize(na, nv, 0, 0);
+  rows.resize_selection(na, LinearRows::Selection::Qdd);
   lower_source_.setConstant(Source::None);
   upper_source_.setConstant(Source::None);
   auto tighten = [&](int i, double lo, double hi, Source source) {
@@ -61,7 +60,7 @@ void JointLimits::compute(const RobotState& state, const ContactSet&, LinearRows
   conflict_ = -1;
   for (int i = 0; i < na; ++i) {
     const int iv = base_dofs_ + i;
-    rows.A_qdd(i, iv) = 1.0;
+    rows.selection[i] = iv;
     const double v = state.v()[iv];
     if (settings_.acceleration) tighten(i, -qdd_max_[i], qdd_max_[i], Source::Acceleration);
     if (settings_.velocity) tighten(i, (-v_max_[i] - v) / dt, (v_max_[i] - v) / dt, Source::Velocity);

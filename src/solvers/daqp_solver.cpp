@@ -79,7 +79,7 @@ void DaqpSolver::solve(const QpProblem& qp, QpResult& result) {
     s.problem.sense = s.sense.data();
     daqp_default_settings(&s.settings);
     s.settings.primal_tol = 1e-10;
-    s.settings.eq_reduction = DAQP_EQ_REDUCTION_OFF;
+    s.settings.eq_reduction = DAQP_EQ_REDUCTION_OFF;  // its generic elimination was slower here
     s.work.settings = &s.settings;
     const int flag = setup_daqp(&s.problem, &s.work, nullptr);
     s.ready = true;

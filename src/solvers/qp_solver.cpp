@@ -38,6 +38,8 @@ std::unique_ptr<QpSolver> make_solver(const std::string& name) {
   throw std::invalid_argument("wbid: unknown QP solver '" + name + "'; available:" + names);
 }
 
+std::string default_solver() { return available_solvers().back() == "daqp" ? "daqp" : "eiquadprog"; }
+
 std::vector<std::string> available_solvers() {
 #ifdef WBID_HAVE_DAQP
   return {"eiquadprog", "proxqp", "daqp"};

@@ -60,10 +60,9 @@ void PostureTask::set_reference_from_configuration(const Eigen::Ref<const Vector
 }
 
 void PostureTask::compute(const RobotState& state, const ContactSet&, LinearRows& rows) {
-  const int nv = state.robot().nv();
-  rows.resize(dim_, nv, 0, 0);
+  rows.resize_selection(dim_, LinearRows::Selection::Qdd);
   for (int i = 0; i < dim_; ++i) {
-    rows.A_qdd(i, v_index_[i]) = 1.0;
+    rows.selection[i] = v_index_[i];
     e_[i] = q_des_[i] - state.q()[q_index_[i]];
     edot_[i] = v_des_[i] - state.v()[v_index_[i]];
   }

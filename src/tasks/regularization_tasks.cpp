@@ -58,8 +58,8 @@ AccelerationRegularization::AccelerationRegularization(int nv, std::string name,
     : Task(std::move(name), weight), nv_(nv) {}
 
 void AccelerationRegularization::compute(const RobotState&, const ContactSet&, LinearRows& rows) {
-  rows.resize(nv_, nv_, 0, 0);
-  rows.A_qdd.setIdentity();
+  rows.resize_selection(nv_, LinearRows::Selection::Qdd);
+  for (int i = 0; i < nv_; ++i) rows.selection[i] = i;
   rows.lower.setZero();
   rows.upper.setZero();
 }
@@ -88,11 +88,14 @@ void ForceRegularization::compute(const RobotState& state, const ContactSet& con
     dim_ = na;
     rows.resize(na, 0, na, 0);
     rows.A_tau.setIdentity();
+  } else if (weighting_ == ForceWeighting::Identity) {
+    dim_ = nf;
+    rows.resize_selection(nf, LinearRows::Selection::F);
+    for (int i = 0; i < nf; ++i) rows.selection[i] = i;
   } else {
     dim_ = nf;
     rows.resize(nf, 0, 0, nf);
-    const Matrix3d S = weighting_ == ForceWeighting::Matrix ? sqrtW_ : Matrix3d::Identity();
-    for (int k = 0; k < nf / 3; ++k) rows.A_f.block<3, 3>(3 * k, 3 * k) = S;
+    for (int k = 0; k < nf / 3; ++k) rows.A_f.block<3, 3>(3 * k, 3 * k) = sqrtW_;
   }
   rows.lower.setZero();
   rows.upper.setZero();

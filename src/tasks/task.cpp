@@ -63,9 +63,10 @@ void TrackingTask::apply_mask(LinearRows& rows) const {
   if ((mask_.array() == 1.0).all()) return;
   for (int i = 0; i < dim_; ++i) {
     if (mask_[i] != 0.0) continue;
-    if (rows.has_qdd()) rows.A_qdd.row(i).setZero();
-    if (rows.has_tau()) rows.A_tau.row(i).setZero();
-    if (rows.has_f()) rows.A_f.row(i).setZero();
+    if (rows.is_selection()) rows.selection[i] = -1;
+    if (rows.A_qdd.cols()) rows.A_qdd.row(i).setZero();
+    if (rows.A_tau.cols()) rows.A_tau.row(i).setZero();
+    if (rows.A_f.cols()) rows.A_f.row(i).setZero();
     rows.lower[i] = rows.upper[i] = 0.0;
   }
 }

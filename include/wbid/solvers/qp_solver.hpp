@@ -16,9 +16,11 @@ class QpSolver {
   virtual void solve(const QpProblem& qp, QpResult& result) = 0;
 };
 
-/// "eiquadprog" (Goldfarb–Idnani dual active set, allocation-free after sizing) or "proxqp"
-/// (ProxSuite's dense proximal ALM, warm-started from the previous solution).
+/// "eiquadprog" (Goldfarb–Idnani dual active set, allocation-free after sizing), "proxqp"
+/// (ProxSuite's dense proximal ALM, warm-started) or "daqp" (dual active set, warm-started).
 std::unique_ptr<QpSolver> make_solver(const std::string& name);
 std::vector<std::string> available_solvers();
+/// The fastest available backend: "daqp" if built, else "eiquadprog".
+std::string default_solver();
 
 }  // namespace wbid

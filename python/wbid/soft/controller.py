@@ -1,0 +1,286 @@
+"""Walk/stand controller whose stance contacts are rigid or compliant (STANCE, Fahmi et al. 2020).
+
+:class:`SoftWalkController` is a :class:`wbid.walk.WalkController` whose contacts are created by
+:func:`make_contact` from a :class:`ContactModel`:
+
+* ``kind="rigid"``: :class:`wbid.PointContact` (J q̈ + J̇ q̇ = 0), as in the plain walk controller;
+* ``kind="compliant"``: :class:`wbid.CompliantContact`: the normal force follows the terrain,
+  f_n = K ε + D ε̇, with the penetration ε propagated from the previous ticks by the foot's normal
+  acceleration (the tangential motion stays rigid).
+
+The propagated penetration (the contact's internal state) can be handled in three ways
+(``ContactModel.sync``):
+
+* ``"open"``: open loop, as in STANCE: ε is initialised once (at start / touchdown) and then only
+  propagated by the QP's own accelerations;
+* ``"blend"`` (default): open-loop propagation plus a slow correction of ε towards the penetration
+  measured from the kinematics, ε ← ε + α (ε_meas − ε) every tick (α = ``blend``, time constant
+  dt/α); the propagated rate is kept. It removes the drift of the open loop without feeding the
+  measured (noisy, virtual-mass polluted) rate back into the force law;
+* ``"resync"``: every tick ε, ε̇ are set from the measurement (foot height and vertical velocity).
+
+The measured penetration is ``ground_height + foot_radius − z_foot`` (foot sphere centre), with
+the ground height per foot known (``ContactModel.ground_height``, a terrain map) or taken at the
+last touchdown.
+
+The position task. With compliant contacts the CoM acceleration is fixed by the contact forces
+(m c̈ = Σ f + m g) and those are fixed by the penetration state: the QP can change them within a
+tick only through dt² (K + D/dt) ε̈ ≈ 0.2 N per m/s² of foot acceleration, so an acceleration-level
+CoM task makes it demand hundreds of m/s² of foot acceleration (torques saturate, the stance
+becomes unstable). The trunk, however, is pushed by the legs and stays controllable:
+``position_task="trunk"`` replaces the CoM task by a trunk-position task (same gains, reference =
+CoM reference + the initial trunk−CoM offset). ``"auto"`` (default) picks "com" for rigid contacts
+and "trunk" for compliant ones.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Optional
+
+import numpy as np
+
+from ..walk import WalkController
+
+__all__ = ["ContactModel", "SoftWalkController", "make_contact"]
+
+KINDS = ("rigid", "compliant")
+SYNCS = ("open", "blend", "resync")
+
+
+@dataclasses.dataclass(frozen=True)
+class ContactModel:
+    """How the controller models the stance-foot contacts.
+
+    Attributes:
+        kind: "rigid" (PointContact) or "compliant" (CompliantContact).
+        stiffness: K of the compliant contacts (N/m per foot).
+        damping: D of the compliant contacts (N s/m per foot).
+        sync: "open" | "blend" | "resync", handling of the propagated penetration (module doc).
+        blend: correction gain α per tick of ``sync="blend"``.
+        ground_height: height of the ground surface under the feet (m); None = the foot height at
+            the last touchdown / at start (minus the initial penetration estimate).
+        init: initial penetration at start: "force" (ε = measured normal force / K, needs
+            ``forces`` in :meth:`SoftWalkController.start`; falls back to "static"), "measured"
+            (from the kinematics and ``ground_height``) or "static" (the static load share
+            m g / n_feet / K).
+    """
+
+    kind: str = "rigid"
+    stiffness: float = 1e4
+    damping: float = 200.0
+    sync: str = "blend"
+    blend: float = 0.02
+    ground_height: Optional[float] = 0.0
+    init: str = "force"
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"contact kind must be one of {KINDS}, got {self.kind!r}")
+        if self.sync not in SYNCS:
+            raise ValueError(f"sync must be one of {SYNCS}, got {self.sync!r}")
+        if self.init not in ("force", "measured", "static"):
+            raise ValueError(f"init must be force | measured | static, got {self.init!r}")
+        if self.kind == "compliant" and (self.stiffness <= 0 or self.damping < 0):
+            raise ValueError("compliant contacts need stiffness > 0 and damping >= 0")
+        if not 0.0 <= self.blend <= 1.0:
+            raise ValueError("blend must be in [0, 1]")
+
+    @property
+    def compliant(self) -> bool:
+        return self.kind == "compliant"
+
+    def scaled(self, k_scale: float = 1.0, d_scale: float = 1.0) -> "ContactModel":
+        """The same model with K and D scaled (mismatch studies)."""
+        return dataclasses.replace(self, stiffness=self.stiffness * k_scale, damping=self.damping * d_scale)
+
+
+def make_contact(robot, foot: str, model: ContactModel, mu: float, f_max: float, dt: float = 1e-3):
+    """One stance contact of ``foot`` (named after the foot) following ``model``: inner friction
+    pyramid (4 facets, μ = ``mu``), normal force in [0, f_max]."""
+    import wbid
+
+    if model.compliant:
+        c = wbid.CompliantContact(robot, foot, model.stiffness, model.damping, dt=dt, name=foot, mu=mu)
+    else:
+        c = wbid.PointContact(robot, foot, name=foot, mu=mu)
+    c.friction_cone = wbid.FrictionCone(mu, 4, wbid.ConeApproximation.Inner)
+    c.set_normal_force_bounds(0.0, f_max)
+    return c
+
+
+class _TrunkPositionTask:
+    """Adapter with the CoMTask ``set_reference(p, v, a)`` interface driving a trunk-position
+    FrameTask: reference = p + offset (offset = trunk − CoM at start)."""
+
+    def __init__(self, task, offset=None):
+        self.task = task
+        self.offset = np.zeros(3) if offset is None else np.asarray(offset, float)
+        self.name = task.name
+
+    def set_reference(self, p, v=None, a=None):
+        z3 = np.zeros(3)
+        v = z3 if v is None else np.asarray(v, float)
+        a = z3 if a is None else np.asarray(a, float)
+        self.task.set_reference(np.asarray(p, float) + self.offset, None,
+                                np.concatenate([v, z3]), np.concatenate([a, z3]))
+
+    @property
+    def position_reference(self):
+        return np.array(self.task.position_reference) - self.offset
+
+
+class SoftWalkController(WalkController):
+    """:class:`~wbid.walk.WalkController` with rigid or compliant stance contacts.
+
+    Args:
+        config, sim_urdf_text, **kwargs: as :class:`~wbid.walk.WalkController`.
+        contact_model: :class:`ContactModel` (default rigid).
+        position_task: "com" | "trunk" | "auto" (module doc).
+        dt: control period (s), the compliant contacts' propagation step.
+
+    Per tick: :meth:`step` (or :meth:`control`) as the base class; with compliant contacts and
+    ``sync`` "blend"/"resync" it first updates the kinematics and corrects the propagated
+    penetrations. :meth:`set_foot_stiffness` changes K, D of one foot online (estimator).
+    """
+
+    def __init__(self, config, sim_urdf_text=None, contact_model: Optional[ContactModel] = None,
+                 position_task: str = "auto", dt: float = 1e-3, **kwargs):
+        self.contact_model = contact_model if contact_model is not None else ContactModel()
+        self.dt = float(dt)
+        if position_task == "auto":
+            position_task = "trunk" if self.contact_model.compliant else "com"
+        if position_task not in ("com", "trunk"):
+            raise ValueError(f"position_task must be com | trunk | auto, got {position_task!r}")
+        self.position_task = position_task
+        super().__init__(config, sim_urdf_text, **kwargs)
+        self.foot_radius = float(self.config.foot_radius)
+        self.ground_height = {f: self.contact_model.ground_height for f in self.feet}
+        self.stiffness = {f: self.contact_model.stiffness for f in self.feet}
+        self.damping_coef = {f: self.contact_model.damping for f in self.feet}
+        self.measured_penetration = {f: np.nan for f in self.feet}
+        self._com_task_acc = self.com_task
+
+    # ------------------------------------------------------------------ contacts
+    def _make_contact(self, foot: str):
+        return make_contact(self.robot, foot, self.contact_model, self.mu, self.f_nominal, self.dt)
+
+    @property
+    def compliant(self) -> bool:
+        return self.contact_model.compliant
+
+    def set_foot_stiffness(self, foot: str, K: float, D: float) -> None:
+        """New terrain stiffness/damping of one foot (compliant contacts; no-op when rigid)."""
+        self.stiffness[foot], self.damping_coef[foot] = float(K), float(D)
+        if self.compliant:
+            self.contacts[foot].set_stiffness(float(K), float(D))
+
+    def _foot_height_rate(self, foot: str) -> tuple[float, float]:
+        st = self.ctrl.state
+        i = self.foot_ids[foot]
+        return float(st.frame_position(i)[2]), float(st.frame_velocity(i)[2])
+
+    def _measured(self, foot: str) -> tuple[float, float]:
+        """(penetration, rate) from the kinematics of the last update; NaN without a ground
+        height."""
+        z, zd = self._foot_height_rate(foot)
+        h = self.ground_height[foot]
+        if h is None:
+            return float("nan"), -zd
+        return h + self.foot_radius - z, -zd
+
+    # ------------------------------------------------------------------ start / switches
+    def start(self, q, v, q_posture=None, heading0: float = 0.0, forces: Optional[dict] = None):
+        """As :meth:`WalkController.start`; then, with compliant contacts, initialises each
+        foot's penetration (``ContactModel.init``): from ``forces`` (foot → measured normal force
+        or force vector) / K, from the kinematics, or from the static load share / K.
+
+        The ground height of a foot without a known one is set so the measured penetration
+        equals the initial estimate."""
+        com, feet = super().start(q, v, q_posture=q_posture, heading0=heading0)
+        if self.position_task == "trunk":
+            self._install_trunk_task(com)
+        if self.compliant:
+            share = self.mass * 9.81 / len(self.feet)
+            for f in self.feet:
+                K = self.stiffness[f]
+                meas, _ = self._measured(f)
+                init = self.contact_model.init
+                if init == "force" and forces is not None and f in forces:
+                    fz = np.asarray(forces[f], float)
+                    eps = float(fz[2] if fz.ndim and fz.size == 3 else fz) / K
+                elif init == "measured" and np.isfinite(meas):
+                    eps = meas
+                else:
+                    eps = share / K
+                eps = max(0.0, eps)
+                self.contacts[f].set_penetration(eps, 0.0)
+                if self.ground_height[f] is None:
+                    z, _ = self._foot_height_rate(f)
+                    self.ground_height[f] = z - self.foot_radius + eps
+        return com, feet
+
+    def _install_trunk_task(self, com0) -> None:
+        import wbid
+
+        g = self.gains
+        if self.ctrl.has_task("com"):
+            self.ctrl.remove_task("com")
+        if not hasattr(self, "_trunk_pos_task"):
+            t = wbid.FrameTask(self.robot, self.config.trunk_link, name="trunk_position",
+                               weight=g.w_com, type=wbid.FrameTaskType.Position,
+                               kp=g.kp_com, kd=g.kd_com)
+            self._trunk_pos_task = _TrunkPositionTask(t)
+        if not self.ctrl.has_task("trunk_position"):
+            self.ctrl.add_task(self._trunk_pos_task.task)
+        trunk = np.array(self.ctrl.state.frame_position(self.trunk_id))
+        self._trunk_pos_task.offset = trunk - np.asarray(com0, float)
+        self._trunk_pos_task.set_reference(com0)
+        self.com_task = self._trunk_pos_task
+
+    def touch_down(self, foot: str, position=None, load: float = 0.0) -> None:
+        """As the base class; a compliant contact restarts from ε = max(0, measured) (0 without a
+        ground height: the foot just touched) and the measured rate; without a known ground
+        height the touchdown height becomes the foot's ground height."""
+        was = self.ctrl.has_contact(foot)
+        super().touch_down(foot, position, load)
+        if was or not self.compliant:
+            return
+        if self.contact_model.ground_height is None:
+            z, _ = self._foot_height_rate(foot)
+            self.ground_height[foot] = z - self.foot_radius
+        eps, rate = self._measured(foot)
+        eps = 0.0 if not np.isfinite(eps) else max(0.0, eps)
+        self.contacts[foot].set_penetration(eps, max(0.0, rate) if eps == 0.0 else rate)
+
+    # ------------------------------------------------------------------ per tick
+    def sync_penetrations(self, q, v) -> None:
+        """Updates the kinematics at (q, v) and applies ``ContactModel.sync`` to the active
+        compliant contacts; records ``measured_penetration``."""
+        self.ctrl.update(q, v)
+        cm = self.contact_model
+        for f in self.feet:
+            eps, rate = self._measured(f)
+            self.measured_penetration[f] = eps
+            if not self.ctrl.has_contact(f) or not np.isfinite(eps):
+                continue
+            c = self.contacts[f]
+            if cm.sync == "resync":
+                e = max(0.0, eps)
+                c.set_penetration(e, rate if e > 0.0 else max(0.0, rate))
+            elif cm.sync == "blend" and cm.blend > 0.0:
+                e = max(0.0, c.penetration + cm.blend * (eps - c.penetration))
+                c.set_penetration(e, c.penetration_rate)
+
+    def step(self, q, v):
+        if self.compliant:
+            self.sync_penetrations(q, v)
+        return super().step(q, v)
+
+    def model_penetrations(self) -> dict[str, float]:
+        """Propagated penetration of each compliant stance contact (NaN when rigid / swinging)."""
+        out = {}
+        for f in self.feet:
+            ok = self.compliant and self.ctrl.has_contact(f)
+            out[f] = float(self.contacts[f].penetration) if ok else float("nan")
+        return out
