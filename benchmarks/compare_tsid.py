@@ -64,6 +64,7 @@ HYQ_FEET = ["lf_foot", "lh_foot", "rf_foot", "rh_foot"]
 CRAWL_ORDER = ["lf_foot", "rh_foot", "rf_foot", "lh_foot"]
 TALOS_SOLES = ["left_sole_link", "right_sole_link"]
 ACC_REG = 1e-8           # = TSID's Hessian regularisation (wbid scaling)
+WBID_SOLVER = ["eiquadprog"]  # set by --wbid-solver
 TSID_HESSIAN_REG = 1e-8  # DEFAULT_HESSIAN_REGULARIZATION in TSID's eiquadprog solvers
 PROBLEMS = ["hyq_standing", "hyq_crawl", "talos_standing", "talos_sway"]
 
@@ -188,7 +189,7 @@ class WbidRunner:
         robot.load_srdf(sc.srdf, sc.package_dirs)
         s = wbid.ControllerSettings()
         s.formulation = wbid.FormulationType.Reduced
-        s.solver = "eiquadprog"
+        s.solver = WBID_SOLVER[0]
         s.acceleration_regularization = ACC_REG
         s.force_regularization = sc.force_reg
         s.torque_limits = True
@@ -501,10 +502,13 @@ def main():
     parser.add_argument("--block", type=int, default=250, help="steps per alternation block")
     parser.add_argument("--problems", nargs="*", default=PROBLEMS, choices=PROBLEMS)
     parser.add_argument("--only", choices=["wbid", "tsid"])
+    parser.add_argument("--wbid-solver", default="eiquadprog",
+                        help="wbid's QP backend (eiquadprog: the same solver as TSID's)")
     parser.add_argument("--save", help="write the raw results (npz)")
     parser.add_argument("--load", nargs="+", help="compare saved npz files instead of running")
     parser.add_argument("--json", help="write the summary table (json)")
     args = parser.parse_args()
+    WBID_SOLVER[0] = args.wbid_solver
     if os.environ.get("OMP_NUM_THREADS") != "1":
         print("warning: OMP_NUM_THREADS is not 1 (TSID's OpenMP threads cost tail latency)")
     la = os.getloadavg()

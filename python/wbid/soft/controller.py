@@ -29,8 +29,10 @@ tick only through dt² (K + D/dt) ε̈ ≈ 0.2 N per m/s² of foot acceleration,
 CoM task makes it demand hundreds of m/s² of foot acceleration (torques saturate, the stance
 becomes unstable). The trunk, however, is pushed by the legs and stays controllable:
 ``position_task="trunk"`` replaces the CoM task by a trunk-position task (same gains, reference =
-CoM reference + the initial trunk−CoM offset). ``"auto"`` (default) picks "com" for rigid contacts
-and "trunk" for compliant ones.
+CoM reference + the trunk−CoM offset; the offset is the current one, re-measured every tick, so
+the CoM follows its reference at the position level while the acceleration-level task acts on the
+trunk; ``"trunk-fixed"`` keeps the initial offset). ``"auto"`` (default) picks "com" for rigid
+contacts and "trunk" for compliant ones.
 """
 
 from __future__ import annotations
@@ -64,6 +66,12 @@ class ContactModel:
             ``forces`` in :meth:`SoftWalkController.start`; falls back to "static"), "measured"
             (from the kinematics and ``ground_height``) or "static" (the static load share
             m g / n_feet / K).
+        relax_accel: the walk's force ramps (normal force ≤ load · f_nominal during load /
+            unload) are hard for a compliant contact, whose force is fixed by the penetration
+            state: a foot touching down at speed already carries D ε̇. The upper bound of a
+            compliant contact is raised to what it can reach this tick with a normal foot
+            acceleration of at most ``relax_accel`` (m/s²):
+            f_max ← max(f_max, f₀ − dt (K dt + D) relax_accel), f₀ the force with ε̈ = 0.
     """
 
     kind: str = "rigid"
@@ -73,6 +81,7 @@ class ContactModel:
     blend: float = 0.02
     ground_height: Optional[float] = 0.0
     init: str = "force"
+    relax_accel: float = 50.0
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -116,14 +125,28 @@ class _TrunkPositionTask:
     def __init__(self, task, offset=None):
         self.task = task
         self.offset = np.zeros(3) if offset is None else np.asarray(offset, float)
+        self.offset_rate = np.zeros(3)
         self.name = task.name
 
     def set_reference(self, p, v=None, a=None):
         z3 = np.zeros(3)
-        v = z3 if v is None else np.asarray(v, float)
-        a = z3 if a is None else np.asarray(a, float)
-        self.task.set_reference(np.asarray(p, float) + self.offset, None,
-                                np.concatenate([v, z3]), np.concatenate([a, z3]))
+        self._ref = (np.asarray(p, float).copy(), z3 if v is None else np.asarray(v, float).copy(),
+                     z3 if a is None else np.asarray(a, float).copy())
+        self._apply()
+
+    def _apply(self):
+        z3 = np.zeros(3)
+        p, v, a = self._ref
+        self.task.set_reference(p + self.offset, None, np.concatenate([v + self.offset_rate, z3]),
+                                np.concatenate([a, z3]))
+
+    def update_offset(self, offset, rate=None) -> None:
+        """New trunk − CoM offset and its rate (the current ones, from the kinematics): the
+        trunk task's position and velocity errors become the CoM's."""
+        self.offset = np.asarray(offset, float)
+        self.offset_rate = np.zeros(3) if rate is None else np.asarray(rate, float)
+        if hasattr(self, "_ref"):
+            self._apply()
 
     @property
     def position_reference(self):
@@ -150,8 +173,8 @@ class SoftWalkController(WalkController):
         self.dt = float(dt)
         if position_task == "auto":
             position_task = "trunk" if self.contact_model.compliant else "com"
-        if position_task not in ("com", "trunk"):
-            raise ValueError(f"position_task must be com | trunk | auto, got {position_task!r}")
+        if position_task not in ("com", "trunk", "trunk-fixed"):
+            raise ValueError(f"position_task must be com | trunk | trunk-fixed | auto, got {position_task!r}")
         self.position_task = position_task
         super().__init__(config, sim_urdf_text, **kwargs)
         self.foot_radius = float(self.config.foot_radius)
@@ -159,7 +182,7 @@ class SoftWalkController(WalkController):
         self.stiffness = {f: self.contact_model.stiffness for f in self.feet}
         self.damping_coef = {f: self.contact_model.damping for f in self.feet}
         self.measured_penetration = {f: np.nan for f in self.feet}
-        self._com_task_acc = self.com_task
+        self._fmax_target: dict[str, float] = {}
 
     # ------------------------------------------------------------------ contacts
     def _make_contact(self, foot: str):
@@ -198,7 +221,7 @@ class SoftWalkController(WalkController):
         The ground height of a foot without a known one is set so the measured penetration
         equals the initial estimate."""
         com, feet = super().start(q, v, q_posture=q_posture, heading0=heading0)
-        if self.position_task == "trunk":
+        if self.position_task.startswith("trunk"):
             self._install_trunk_task(com)
         if self.compliant:
             share = self.mass * 9.81 / len(self.feet)
@@ -272,9 +295,39 @@ class SoftWalkController(WalkController):
                 e = max(0.0, c.penetration + cm.blend * (eps - c.penetration))
                 c.set_penetration(e, c.penetration_rate)
 
+    def relax_force_bounds(self) -> None:
+        """Raises the normal-force upper bound of each compliant stance contact to what it can
+        reach this tick (``ContactModel.relax_accel``); the requested bound is the one the walk
+        controller set (``load · f_nominal``)."""
+        a = self.contact_model.relax_accel
+        dt = self.dt
+        for f in self.feet:
+            if not self.ctrl.has_contact(f):
+                continue
+            c = self.contacts[f]
+            target = self._fmax_target.get(f, c.max_normal_force)
+            K, D = c.stiffness, c.damping
+            e1, rate = c.penetration, c.penetration_rate
+            f0 = K * (e1 + dt * rate) + D * rate  # force with zero normal foot acceleration
+            reach = f0 - dt * (K * dt + D) * a
+            c.set_normal_force_bounds(0.0, max(target, reach))
+
+    def set_reference(self, ref, com_offset=None) -> None:
+        super().set_reference(ref, com_offset)
+        self._fmax_target = {f: self.contacts[f].max_normal_force for f in self.feet
+                             if self.ctrl.has_contact(f)}
+
     def step(self, q, v):
         if self.compliant:
             self.sync_penetrations(q, v)
+            self.relax_force_bounds()
+        if self.position_task == "trunk":
+            if not self.compliant:
+                self.ctrl.update(q, v)
+            st = self.ctrl.state
+            self._trunk_pos_task.update_offset(
+                np.array(st.frame_position(self.trunk_id)) - np.array(st.com),
+                np.array(st.frame_velocity(self.trunk_id))[:3] - np.array(st.com_velocity))
         return super().step(q, v)
 
     def model_penetrations(self) -> dict[str, float]:
