@@ -38,6 +38,7 @@ add_library(wbid SHARED
   src/constraints/joint_limits.cpp
   src/constraints/torque_limits.cpp
   src/formulation.cpp
+  src/contact_elimination.cpp
   src/solvers/qp_solver.cpp
   src/solvers/eiquadprog_solver.cpp
   src/solvers/proxqp_solver.cpp

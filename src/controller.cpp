@@ -1,5 +1,7 @@
 #include "wbid/controller.hpp"
 
+#include "wbid/contact_elimination.hpp"
+
 #include <chrono>
 #include <stdexcept>
 
@@ -17,6 +19,12 @@ struct Controller::Workspace {
   QpResult result;
   Solution solution;
   VectorXd eq_residual, in_values;  // constraint check of the solution
+  // The QP without its equalities, when the structure allows (reduced formulation, legs).
+  bool eliminate = false;
+  ContactElimination elimination;
+  QpProblem reduced_qp;
+  QpResult reduced_result;
+  std::unique_ptr<QpSolver> fallback;  // for the original QP, when elimination declines
 };
 
 namespace {
@@ -88,6 +96,8 @@ Controller::Workspace& Controller::workspace() {
   ws.motion_rows = contacts_.motion_rows();
   ws.contact_rows = contact_rows;
   ws.constraints_mask = mask;
+  ws.eliminate = settings_.eliminate_contacts && settings_.formulation == FormulationType::Reduced &&
+                 ws.elimination.setup(robot_, contacts_);
   return ws;
 }
 
@@ -200,7 +210,15 @@ const Solution& Controller::solve() {
     return fail(ws, SolveStatus::NumericalError, "the QP has non-finite entries (check task references)");
 
   QpResult& result = ws.result;
-  ws.solver->solve(qp, result);
+  if (ws.eliminate && ws.elimination.reduce(qp, ws.reduced_qp)) {
+    ws.solver->solve(ws.reduced_qp, ws.reduced_result);
+    ws.elimination.expand(qp, ws.reduced_result, result);
+  } else if (ws.eliminate) {  // a near-singular leg this tick: the original QP
+    if (!ws.fallback) ws.fallback = make_solver(settings_.solver);
+    ws.fallback->solve(qp, result);
+  } else {
+    ws.solver->solve(qp, result);
+  }
   sol.timings.solve = micros(t1, Clock::now());
   sol.iterations = result.iterations;
   sol.objective = result.objective;

@@ -169,6 +169,17 @@ int RobotModel::actuated_index(const std::string& joint_name) const {
                               "'; actuated joints: " + join_names(actuated_names_));
 }
 
+Eigen::VectorXi RobotModel::support_velocity_indices(int frame) const {
+  if (frame < 0 || frame >= model_->nframes) throw std::out_of_range("wbid: frame index out of range");
+  std::vector<int> dofs;
+  for (const auto j : model_->supports[model_->frames[frame].parentJoint]) {
+    if (j == 0) continue;
+    for (int k = 0; k < model_->nvs[j]; ++k)
+      if (model_->idx_vs[j] + k >= base_dofs()) dofs.push_back(model_->idx_vs[j] + k);
+  }
+  return Eigen::Map<const Eigen::VectorXi>(dofs.data(), static_cast<Eigen::Index>(dofs.size()));
+}
+
 VectorXd RobotModel::neutral_configuration() const {
   return pinocchio::neutral(*model_);
 }

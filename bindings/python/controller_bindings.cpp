@@ -51,7 +51,9 @@ void bind_controller(nb::module_& m) {
       .def_rw("force_regularization", &ControllerSettings::force_regularization)
       .def_rw("force_weighting", &ControllerSettings::force_weighting)
       .def_rw("torque_limits", &ControllerSettings::torque_limits)
-      .def_rw("joint_limits", &ControllerSettings::joint_limits);
+      .def_rw("joint_limits", &ControllerSettings::joint_limits)
+      .def_rw("eliminate_contacts", &ControllerSettings::eliminate_contacts,
+              "Reduced formulation on legs: solve the equalities leg by leg before the QP.");
 
   nb::class_<Timings>(m, "Timings", "Wall times of the last step in microseconds.")
       .def_ro("update", &Timings::update)

@@ -29,6 +29,9 @@ struct ControllerSettings {
   ForceWeighting force_weighting = ForceWeighting::Identity;
   bool torque_limits = true;
   JointLimitSettings joint_limits;
+  /// Reduced formulation on a legged robot: solve the dynamics and contact equalities leg by leg
+  /// before the QP (see ContactElimination). The same solution, a smaller QP.
+  bool eliminate_contacts = true;
 };
 
 enum class SolveStatus { Solved, Infeasible, MaxIterations, NumericalError, NotSolved };

@@ -68,6 +68,9 @@ class RobotModel {
   /// (continuous joints): those have no position limit and no posture error.
   const Eigen::VectorXi& actuated_position_index() const { return position_index_; }
 
+  /// Indices in v of the actuated joints between the base and a frame (a leg's joints).
+  Eigen::VectorXi support_velocity_indices(int frame) const;
+
   VectorXd neutral_configuration() const;
   /// Throws std::invalid_argument for a wrong size or non-finite entries (and a zero quaternion).
   void check_configuration(RefConstVector q) const;

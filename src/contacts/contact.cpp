@@ -22,6 +22,7 @@ Contact::Contact(const RobotModel& robot, std::string name, const std::string& f
       motion_dim_(motion_dim),
       points_(std::move(points)) {
   if (points_.empty()) throw std::invalid_argument("wbid: a contact needs at least one point");
+  support_ = robot.support_velocity_indices(frame_);
   const int nv = robot.nv();
   J_.setZero(motion_dim_, nv);
   Jf_.setZero(force_dim(), nv);

@@ -8,9 +8,12 @@ from wbid_helpers import HYQ_FEET, hyq_standing, random_hyq_state, settings
 
 
 def _random_problem(rng, formulation):
-    """HyQ with a random set of tasks, contacts and limits (the same for a given rng state)."""
+    """HyQ with a random set of tasks, contacts and limits (the same for a given rng state).
+    "reduced-dense" is the reduced formulation without the leg-by-leg elimination."""
     n_feet = int(rng.integers(2, 5))
-    robot, ctrl, q0, com = hyq_standing(formulation, n_feet=n_feet)
+    dense = formulation == "reduced-dense"
+    robot, ctrl, q0, com = hyq_standing("reduced" if dense else formulation, n_feet=n_feet,
+                                        eliminate_contacts=not dense)
     com.set_reference(np.array([0.0, 0.0, 0.58]) + 0.05 * rng.uniform(-1, 1, 3))
     if rng.uniform() < 0.5:
         ctrl.add_task(wbid.TorqueTask(robot.na, weight=10 ** rng.uniform(-6, -3)))
@@ -54,7 +57,7 @@ def test_full_and_reduced_agree_on_random_problems():
     checked = 0
     for seed in range(110):
         sols = {}
-        for formulation in ("full", "reduced"):
+        for formulation in ("full", "reduced", "reduced-dense"):
             rng = np.random.default_rng(seed)
             robot, ctrl, q0 = _random_problem(rng, formulation)
             q, v = random_hyq_state(robot, rng, q0)
@@ -62,13 +65,15 @@ def test_full_and_reduced_agree_on_random_problems():
             sols[formulation] = (sol.status, sol.qdd, sol.tau, sol.f)
             if sol.ok:
                 _check_constraints(robot, ctrl, sol)
-        (sa, *a), (sb, *b) = sols["full"], sols["reduced"]
-        assert sa == sb, f"seed {seed}"
-        if sa != wbid.SolveStatus.Solved:
-            continue
-        checked += 1
-        for x, y in zip(a, b):
-            assert np.linalg.norm(x - y) <= 1e-8 * (1 + np.linalg.norm(y)), f"seed {seed}"
+        (sa, *a) = sols["reduced-dense"]
+        for other in ("full", "reduced"):
+            (sb, *b) = sols[other]
+            assert sa == sb, f"seed {seed}, {other}"
+            if sa != wbid.SolveStatus.Solved:
+                continue
+            for x, y in zip(a, b):
+                assert np.linalg.norm(x - y) <= 1e-8 * (1 + np.linalg.norm(y)), f"seed {seed}, {other}"
+        checked += sa == wbid.SolveStatus.Solved
     assert checked >= 100
 
 

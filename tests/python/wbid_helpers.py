@@ -18,8 +18,10 @@ def pin_model(name: str) -> pin.Model:
     return pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer()) if free else pin.buildModelFromUrdf(path)
 
 
-def settings(formulation="reduced", solver="eiquadprog", acc_reg=1e-6, force_reg=1e-7, torque_limits=True):
+def settings(formulation="reduced", solver="eiquadprog", acc_reg=1e-6, force_reg=1e-7, torque_limits=True,
+             eliminate_contacts=True):
     s = wbid.ControllerSettings()
+    s.eliminate_contacts = eliminate_contacts
     s.formulation = wbid.FormulationType.Full if formulation == "full" else wbid.FormulationType.Reduced
     s.solver = solver
     s.acceleration_regularization = acc_reg

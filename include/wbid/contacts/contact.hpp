@@ -55,6 +55,8 @@ class Contact {
   const MatrixXd& force_jacobian() const { return Jf_; }
   /// Maps the force variables to the net force (3) or wrench (6, world axes at the frame).
   const MatrixXd& net_force_map() const { return G_; }
+  /// Indices in v of the actuated joints that move the contact frame (its leg).
+  const Eigen::VectorXi& support() const { return support_; }
   /// Unit normal (world) of each point's cone.
   const Vector3d& normal() const { return normal_; }
 
@@ -85,6 +87,7 @@ class Contact {
   MatrixXd J_, Jf_, G_, Jtmp_, F_;
   VectorXd rhs_;
   bool couples_force_ = false;
+  Eigen::VectorXi support_;
 };
 
 class PointContact : public Contact {

@@ -31,8 +31,11 @@ becomes unstable). The trunk, however, is pushed by the legs and stays controlla
 ``position_task="trunk"`` replaces the CoM task by a trunk-position task (same gains, reference =
 CoM reference + the trunk−CoM offset; the offset is the current one, re-measured every tick, so
 the CoM follows its reference at the position level while the acceleration-level task acts on the
-trunk; ``"trunk-fixed"`` keeps the initial offset). ``"auto"`` (default) picks "com" for rigid
-contacts and "trunk" for compliant ones.
+trunk; ``"trunk-fixed"`` keeps the initial offset). Only the vertical CoM acceleration is ill-posed:
+horizontally the CoM is driven by the friction forces, which stay free variables (tangential
+motion rigid); ``"split"`` keeps the CoM task on x, y (mask) and uses the trunk task (live
+offset) on z only (measured: worse than "trunk" in the crawl, 19 vs 3.5 mm CoM RMS). ``"auto"``
+(default) picks "com" for rigid contacts and "trunk" for compliant ones.
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ from ..walk import WalkController
 __all__ = ["ContactModel", "SoftWalkController", "make_contact"]
 
 KINDS = ("rigid", "compliant")
+POSITION_TASKS = ("com", "split", "trunk", "trunk-fixed")
 SYNCS = ("open", "blend", "resync")
 
 
@@ -120,10 +124,13 @@ def make_contact(robot, foot: str, model: ContactModel, mu: float, f_max: float,
 
 class _TrunkPositionTask:
     """Adapter with the CoMTask ``set_reference(p, v, a)`` interface driving a trunk-position
-    FrameTask: reference = p + offset (offset = trunk − CoM at start)."""
+    FrameTask: reference = p + offset, velocity v + offset rate (offset = trunk − CoM). With
+    ``com_task`` (split mode) the CoM task gets the reference too (it is masked to x, y and the
+    trunk task to z)."""
 
-    def __init__(self, task, offset=None):
+    def __init__(self, task, offset=None, com_task=None):
         self.task = task
+        self.com_task = com_task
         self.offset = np.zeros(3) if offset is None else np.asarray(offset, float)
         self.offset_rate = np.zeros(3)
         self.name = task.name
@@ -132,6 +139,8 @@ class _TrunkPositionTask:
         z3 = np.zeros(3)
         self._ref = (np.asarray(p, float).copy(), z3 if v is None else np.asarray(v, float).copy(),
                      z3 if a is None else np.asarray(a, float).copy())
+        if self.com_task is not None:
+            self.com_task.set_reference(*self._ref)
         self._apply()
 
     def _apply(self):
@@ -159,7 +168,7 @@ class SoftWalkController(WalkController):
     Args:
         config, sim_urdf_text, **kwargs: as :class:`~wbid.walk.WalkController`.
         contact_model: :class:`ContactModel` (default rigid).
-        position_task: "com" | "trunk" | "auto" (module doc).
+        position_task: "com" | "trunk" | "trunk-fixed" | "split" | "auto" (module doc).
         dt: control period (s), the compliant contacts' propagation step.
 
     Per tick: :meth:`step` (or :meth:`control`) as the base class; with compliant contacts and
@@ -173,10 +182,11 @@ class SoftWalkController(WalkController):
         self.dt = float(dt)
         if position_task == "auto":
             position_task = "trunk" if self.contact_model.compliant else "com"
-        if position_task not in ("com", "trunk", "trunk-fixed"):
-            raise ValueError(f"position_task must be com | trunk | trunk-fixed | auto, got {position_task!r}")
+        if position_task not in POSITION_TASKS:
+            raise ValueError(f"position_task must be one of {POSITION_TASKS} or auto, got {position_task!r}")
         self.position_task = position_task
         super().__init__(config, sim_urdf_text, **kwargs)
+        self._com_task_acc = self.com_task
         self.foot_radius = float(self.config.foot_radius)
         self.ground_height = {f: self.contact_model.ground_height for f in self.feet}
         self.stiffness = {f: self.contact_model.stiffness for f in self.feet}
@@ -192,11 +202,22 @@ class SoftWalkController(WalkController):
     def compliant(self) -> bool:
         return self.contact_model.compliant
 
-    def set_foot_stiffness(self, foot: str, K: float, D: float) -> None:
-        """New terrain stiffness/damping of one foot (compliant contacts; no-op when rigid)."""
-        self.stiffness[foot], self.damping_coef[foot] = float(K), float(D)
-        if self.compliant:
-            self.contacts[foot].set_stiffness(float(K), float(D))
+    def set_foot_stiffness(self, foot: str, K: float, D: float, keep_force: bool = True) -> None:
+        """New terrain stiffness/damping of one foot (compliant contacts; only recorded when
+        rigid). With ``keep_force`` an active contact's propagated penetration is rescaled so its
+        model force K ε + D ε̇ does not jump (ε̇ kept)."""
+        K, D = float(K), float(D)
+        self.stiffness[foot], self.damping_coef[foot] = K, D
+        if not self.compliant:
+            return
+        c = self.contacts[foot]
+        if keep_force and self.ctrl.has_contact(foot):
+            eps, rate = c.penetration, c.penetration_rate
+            f = c.model_force(eps, rate)
+            c.set_stiffness(K, D)
+            c.set_penetration(max(0.0, (f - D * rate) / K), rate)
+        else:
+            c.set_stiffness(K, D)
 
     def _foot_height_rate(self, foot: str) -> tuple[float, float]:
         st = self.ctrl.state
@@ -221,7 +242,7 @@ class SoftWalkController(WalkController):
         The ground height of a foot without a known one is set so the measured penetration
         equals the initial estimate."""
         com, feet = super().start(q, v, q_posture=q_posture, heading0=heading0)
-        if self.position_task.startswith("trunk"):
+        if self.position_task != "com":
             self._install_trunk_task(com)
         if self.compliant:
             share = self.mass * 9.81 / len(self.feet)
@@ -247,13 +268,21 @@ class SoftWalkController(WalkController):
         import wbid
 
         g = self.gains
-        if self.ctrl.has_task("com"):
-            self.ctrl.remove_task("com")
+        split = self.position_task == "split"
+        com_task = self._com_task_acc
+        if split:
+            com_task.mask = np.array([1.0, 1.0, 0.0])
+            if not self.ctrl.has_task(com_task.name):
+                self.ctrl.add_task(com_task)
+        elif self.ctrl.has_task(com_task.name):
+            self.ctrl.remove_task(com_task.name)
         if not hasattr(self, "_trunk_pos_task"):
             t = wbid.FrameTask(self.robot, self.config.trunk_link, name="trunk_position",
                                weight=g.w_com, type=wbid.FrameTaskType.Position,
                                kp=g.kp_com, kd=g.kd_com)
-            self._trunk_pos_task = _TrunkPositionTask(t)
+            if split:
+                t.mask = np.array([0.0, 0.0, 1.0])
+            self._trunk_pos_task = _TrunkPositionTask(t, com_task=com_task if split else None)
         if not self.ctrl.has_task("trunk_position"):
             self.ctrl.add_task(self._trunk_pos_task.task)
         trunk = np.array(self.ctrl.state.frame_position(self.trunk_id))
@@ -321,7 +350,7 @@ class SoftWalkController(WalkController):
         if self.compliant:
             self.sync_penetrations(q, v)
             self.relax_force_bounds()
-        if self.position_task == "trunk":
+        if self.position_task in ("trunk", "split"):
             if not self.compliant:
                 self.ctrl.update(q, v)
             st = self.ctrl.state

@@ -44,9 +44,11 @@ class EstimatorParams:
         k_min, k_max, d_max: clamps of the estimates.
         min_samples, max_rel_std: convergence test of ``ready``.
         estimate_damping: fit D (else D is fixed at d0 and only [K h, K] are fitted).
+        touchdown_inflation: the covariance is multiplied by this at every touchdown (the foot
+            may have stepped onto another terrain; 1 = no reset).
     """
 
-    forgetting: float = 0.999
+    forgetting: float = 0.995
     k0: float = 1e5
     d0: float = 500.0
     sigma_k: float = 1e6
@@ -60,6 +62,7 @@ class EstimatorParams:
     min_samples: int = 50
     max_rel_std: float = 0.1
     estimate_damping: bool = True
+    touchdown_inflation: float = 100.0
 
     def __post_init__(self):
         if not 0.0 < self.forgetting <= 1.0:
@@ -95,6 +98,11 @@ class FootStiffnessEstimator:
         self.residual_var = 0.0
         self._last_phi = None
         self.weight_sum = 0.0
+
+    def touchdown(self) -> None:
+        """The foot touched down (maybe on another terrain): inflate the covariance."""
+        self.P = self.P * self.p.touchdown_inflation
+        self._last_phi = None
 
     # ------------------------------------------------------------------ model
     def _regressor(self, z: float, zd: float) -> tuple[np.ndarray, float]:
@@ -192,6 +200,7 @@ class TerrainEstimator:
         self.estimators = {f: FootStiffnessEstimator(params, ks.get(f)) for f in self.feet}
         self.feed_every = int(feed_every)
         self._tick = 0
+        self._active = set(self.feet)
 
     def __getitem__(self, foot: str) -> FootStiffnessEstimator:
         return self.estimators[foot]
@@ -201,10 +210,14 @@ class TerrainEstimator:
         (if given) are skipped."""
         active = set(self.feet if stance is None else stance)
         for f in self.feet:
+            e = self.estimators[f]
             if f in active:
-                self.estimators[f].update(float(forces[f]), float(heights[f]), float(rates[f]))
+                if f not in self._active:
+                    e.touchdown()
+                e.update(float(forces[f]), float(heights[f]), float(rates[f]))
             else:
-                self.estimators[f]._last_phi = None
+                e._last_phi = None
+        self._active = active
 
     def feed(self, controller, force: bool = False) -> list[str]:
         """Every ``feed_every`` calls (or with ``force``), copies the converged estimates into

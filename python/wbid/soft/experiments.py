@@ -414,12 +414,20 @@ def contact_impedance(sim: MujocoSim) -> dict[str, tuple[float, float]]:
 
 
 def run_soft_walk(contact_model: ContactModel, terrain: Terrain = Terrain.soft(), distance: float = 0.5,
-                  config="hyq", position_task: str = "auto", progress: bool = False, **walk_kw):
+                  config="hyq", position_task: str = "auto", progress: bool = False,
+                  estimator: Optional[TerrainEstimator] = None, estimator_feed: bool = True,
+                  **walk_kw):
     """:func:`wbid.walk.run_walk` on ``terrain`` with the stance contacts of ``contact_model``.
 
     Uses ``run_walk(controller_factory=...)`` when the walk module has it; otherwise the walk
     module's ``WalkController`` is replaced by a :class:`SoftWalkController` factory for the
     duration of the call (run_walk and settled_configuration look the class up at call time).
+
+    ``estimator``: updated after every tick from the simulator's normal forces of the feet that
+    are in stance (controller contact and simulator contact) and the controller's kinematics;
+    its converged estimates are fed to the controller (``estimator_feed``). The estimates are
+    logged in ``result.logs["k_est"]`` / ``["d_est"]`` (n, nf) and the simulator's actual contact
+    stiffness in ``["k_true"]`` (NaN off contact).
     """
     import inspect
 
@@ -432,12 +440,41 @@ def run_soft_walk(contact_model: ContactModel, terrain: Terrain = Terrain.soft()
         return SoftWalkController(cfg, urdf_text, contact_model, position_task=position_task,
                                   dt=sim.timestep, **kw)
 
+    extra = {"k_est": [], "d_est": [], "k_true": []}
+    user_cb = walk_kw.pop("callback", None)
+    feet = tuple(config.foot_frames)
+
+    def callback(tick, wc, sol):
+        if estimator is not None:
+            st = wc.ctrl.state  # the state of this tick; the sim's forces are from that state too
+            contacts = sim.foot_contacts()
+            stance = [f for f in feet if wc.ctrl.has_contact(f) and contacts[f][0]]
+            estimator.update({f: contacts[f][1][2] for f in feet},
+                             {f: float(st.frame_position(wc.foot_ids[f])[2]) for f in feet},
+                             {f: float(st.frame_velocity(wc.foot_ids[f])[2]) for f in feet}, stance)
+            if estimator_feed:
+                estimator.feed(wc)
+            extra["k_est"].append([estimator[f].stiffness for f in feet])
+            extra["d_est"].append([estimator[f].damping for f in feet])
+            imp = contact_impedance(sim)
+            extra["k_true"].append([imp[f][0] for f in feet])
+        if user_cb is not None:
+            user_cb(tick, wc, sol)
+
+    walk_kw["callback"] = callback
+
+    def finish(result):
+        for k, v in extra.items():
+            if v:
+                result.logs[k] = np.asarray(v, float)
+        return result
+
     if "controller_factory" in inspect.signature(walk_mod.run_walk).parameters:
-        return walk_mod.run_walk(config, distance=distance, sim=sim, progress=progress,
-                                 controller_factory=factory, **walk_kw)
+        return finish(walk_mod.run_walk(config, distance=distance, sim=sim, progress=progress,
+                                        controller_factory=factory, **walk_kw))
     original = walk_mod.WalkController
     walk_mod.WalkController = factory
     try:
-        return walk_mod.run_walk(config, distance=distance, sim=sim, progress=progress, **walk_kw)
+        return finish(walk_mod.run_walk(config, distance=distance, sim=sim, progress=progress, **walk_kw))
     finally:
         walk_mod.WalkController = original
