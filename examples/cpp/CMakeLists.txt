@@ -6,3 +6,7 @@ project(wbid_example LANGUAGES CXX)
 find_package(wbid REQUIRED)
 add_executable(stand_hyq stand_hyq.cpp)
 target_link_libraries(stand_hyq PRIVATE wbid::wbid)
+
+# C++-only timing of the HyQ step (for profiling).
+add_executable(bench_hyq ${CMAKE_CURRENT_SOURCE_DIR}/../../benchmarks/cpp/bench_hyq.cpp)
+target_link_libraries(bench_hyq PRIVATE wbid::wbid)

@@ -59,7 +59,7 @@ class EstimatorParams:
     k_min: float = 1e3
     k_max: float = 1e6
     d_max: float = 1e4
-    min_samples: int = 50
+    min_samples: int = 200
     max_rel_std: float = 0.1
     estimate_damping: bool = True
     touchdown_inflation: float = 100.0

@@ -1,0 +1,279 @@
+"""Soft terrain experiments (STANCE): HyQ on compliant MuJoCo ground, rigid vs compliant contacts.
+
+    python examples/soft_terrain.py                      # everything, ~2 min, writes docs/soft_terrain/
+    python examples/soft_terrain.py --only stand scan    # parts: stand scan mismatch estimate walk
+    python examples/soft_terrain.py --quick              # shorter runs
+
+Parts:
+  stand     standing on K = 10 kN/m, D = 200 N s/m per foot with a CoM disturbance (steps, sways):
+            rigid contacts (CoM task, as the walk controller; and with the trunk task) vs
+            compliant contacts with the true K, D (penetration open loop / blended / re-synced),
+            plus compliant with the CoM task (ill-posed, see wbid.soft.controller);
+  scan      terrain stiffness 5 / 10 / 20 kN/m, mild and aggressive lateral sway;
+  mismatch  compliant controller with K × 0.5, 1, 2 (D true);
+  estimate  online RLS stiffness estimation, standing with the front feet on a soft patch and the
+            hind feet on the rigid floor (estimates fed into the compliant contacts);
+  walk      crawl 0.5 m on soft ground (rigid vs compliant), and walking from the rigid floor
+            onto a soft patch with the estimator feeding the compliant contacts.
+
+Outputs (``--out``): PNG figures, ``results.json`` (all metrics), ``tables.md`` (the tables of
+docs/soft_terrain.md). All metrics are measured on the simulator.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+from wbid.soft import ContactModel, EstimatorParams, TerrainEstimator
+from wbid.soft import plots
+from wbid.soft.experiments import Disturbance, Terrain, run_estimation, run_soft_walk, run_stand
+
+K, D = 1e4, 200.0
+FEET = ("lh_foot", "lf_foot", "rh_foot", "rf_foot")
+
+DISTURBANCES = {
+    "step z −3 cm": Disturbance("step", -0.03, (0, 0, 1), t0=1.0),
+    "step y +3 cm": Disturbance("step", 0.03, (0, 1, 0), t0=1.0),
+    "sway y ±3 cm 1 Hz": Disturbance("sway", 0.03, (0, 1, 0), 1.0),
+    "sway z ±2 cm 2 Hz": Disturbance("sway", 0.02, (0, 0, 1), 2.0),
+    "sway y ±2 cm 3 Hz": Disturbance("sway", 0.02, (0, 1, 0), 3.0),
+}
+MILD, AGGRESSIVE = "sway y ±3 cm 1 Hz", "sway y ±2 cm 3 Hz"
+
+STAND_COLUMNS = [
+    ("com_err_rms", "CoM RMS mm", 1e3, ".2f"), ("base_z_ptp", "z p-p mm", 1e3, ".2f"),
+    ("roll_ptp", "roll p-p °", 1, ".3f"), ("pitch_ptp", "pitch p-p °", 1, ".3f"),
+    ("pen_max", "pen max mm", 1e3, ".1f"), ("pen_model_err_rms", "ε model err mm", 1e3, ".2f"),
+    ("force_err_rms", "f_QP − f_sim N", 1, ".1f"), ("slip_max", "slip mm", 1e3, ".1f"),
+    ("tau_max", "max τ N m", 1, ".0f"), ("qp_failures", "QP fail", 1, "d"), ("fell", "fell", None, ""),
+]
+
+
+def variants(k=K, d=D):
+    """(label, contact model, position task) of the standing comparison."""
+    return [
+        ("rigid, CoM task", ContactModel("rigid"), "com"),
+        ("rigid, trunk task", ContactModel("rigid"), "trunk"),
+        ("compliant open", ContactModel("compliant", k, d, sync="open"), "trunk"),
+        ("compliant blend", ContactModel("compliant", k, d, sync="blend"), "trunk"),
+        ("compliant resync", ContactModel("compliant", k, d, sync="resync"), "trunk"),
+        ("compliant blend, CoM task", ContactModel("compliant", k, d, sync="blend"), "com"),
+    ]
+
+
+def _cell(v, scale, fmt):
+    if scale is None:
+        return "yes" if v else "no"
+    if isinstance(v, float) and not np.isfinite(v):
+        return "–"
+    return format(int(v) if fmt == "d" else v * scale, fmt)
+
+
+def table(rows, columns, keys=("disturbance", "label")) -> str:
+    head = list(keys) + [c[1] for c in columns]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        cells = [str(r[k]) for k in keys] + [_cell(r[c[0]], c[2], c[3]) for c in columns]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def stand_row(run, disturbance_name, **extra):
+    return {"disturbance": disturbance_name, "label": run.label, **extra, **run.metrics}
+
+
+# ------------------------------------------------------------------------------------------------
+
+
+def part_stand(out, duration, report):
+    terrain = Terrain.soft(K, D)
+    rows, keep = [], {}
+    for dname, dist in DISTURBANCES.items():
+        for label, cm, pt in variants():
+            t0 = time.perf_counter()
+            run = run_stand(cm, terrain, dist, duration=duration, position_task=pt, label=label,
+                            stop_on_fall=False)
+            rows.append(stand_row(run, dname))
+            print(f"  {dname:20s} {label:28s} CoM {1e3 * run.metrics['com_err_rms']:7.2f} mm  "
+                  f"({time.perf_counter() - t0:.1f} s)", flush=True)
+            if dname in (MILD, AGGRESSIVE, "step z −3 cm") and label in (
+                    "rigid, CoM task", "compliant blend", "compliant resync"):
+                keep.setdefault(dname, []).append(run)
+    for dname, runs in keep.items():
+        slug = dname.split()[0] + "_" + dname.split()[1] + ("_fast" if "3 Hz" in dname else "")
+        p = plots.plot_stand_comparison(runs, out / f"stand_{slug}.png",
+                                        title=f"HyQ standing on K = {K:.0f} N/m, D = {D:.0f} N s/m: {dname}")
+        print(f"  figure {p}")
+    report.append("### Standing on K = 10 kN/m, D = 200 N s/m per foot\n")
+    report.append(table(rows, STAND_COLUMNS))
+    return rows
+
+
+def part_scan(out, duration, report):
+    rows = []
+    for k in (5e3, 1e4, 2e4):
+        for dname in (MILD, AGGRESSIVE):
+            for label, cm, pt in (variants(k, D)[0], variants(k, D)[3]):
+                run = run_stand(cm, Terrain.soft(k, D), DISTURBANCES[dname], duration=duration,
+                                position_task=pt, label=label, stop_on_fall=False)
+                rows.append(stand_row(run, dname, K=f"{k / 1e3:.0f} kN/m"))
+                print(f"  K={k:.0e} {dname:20s} {label:20s} CoM {1e3 * run.metrics['com_err_rms']:7.2f} mm", flush=True)
+    report.append("\n### Terrain stiffness scan (D = 200 N s/m)\n")
+    report.append(table(rows, STAND_COLUMNS, keys=("K", "disturbance", "label")))
+    return rows
+
+
+def part_mismatch(out, duration, report):
+    rows = []
+    terrain = Terrain.soft(K, D)
+    for dname in (MILD, AGGRESSIVE, "step z −3 cm"):
+        for sync in ("blend", "open"):
+            for s in (0.5, 1.0, 2.0):
+                cm = ContactModel("compliant", K * s, D, sync=sync)
+                label = f"{sync} K×{s:g}"
+                run = run_stand(cm, terrain, DISTURBANCES[dname], duration=duration, label=label,
+                                stop_on_fall=False)
+                rows.append(stand_row(run, dname))
+                print(f"  {dname:20s} {label:14s} CoM {1e3 * run.metrics['com_err_rms']:7.2f} mm", flush=True)
+        run = run_stand(ContactModel("rigid"), terrain, DISTURBANCES[dname], duration=duration,
+                        label="rigid", stop_on_fall=False)
+        rows.append(stand_row(run, dname))
+    p = plots.plot_mismatch(rows, out / "mismatch.png")
+    print(f"  figure {p}")
+    report.append("\n### Stiffness mismatch (terrain K = 10 kN/m; controller K × 0.5 / 1 / 2, D true)\n")
+    report.append(table(rows, STAND_COLUMNS))
+    return rows
+
+
+def part_estimate(out, duration, report):
+    rows = []
+    run, est = run_estimation(Terrain.front_soft(K, D), duration=duration,
+                              disturbance=Disturbance("sway", 0.03, (1.0, 0.0, 0.0), 1.0))
+    truth = run.logs["truth"]
+    p = plots.plot_estimation(run, truth, out / "estimator_stand.png",
+                              title="standing, front feet on a soft patch (10 kN/m), hind feet on the rigid floor")
+    print(f"  figure {p}")
+    t = run.logs["t"]
+    for j, f in enumerate(run.feet):
+        kt, dtr = truth[f]
+        k_log = run.logs["k_est"][:, j]
+        bad = np.nonzero(np.abs(k_log / kt - 1) > 0.2)[0]
+        t20 = float(t[bad[-1] + 1]) if len(bad) and bad[-1] + 1 < len(t) else (0.0 if not len(bad) else float("nan"))
+        e = est[f]
+        rows.append({"foot": f, "K true": kt, "K est": e.stiffness, "K err %": 100 * (e.stiffness / kt - 1),
+                     "D true": dtr, "D est": e.damping, "t within 20 %": t20, "samples": e.samples})
+    lines = ["| foot | K true (N/m) | K est | K err % | D true (N s/m) | D est | within 20 % from t (s) |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['foot']} | {r['K true']:.4g} | {r['K est']:.4g} | {r['K err %']:+.1f} | "
+                     f"{r['D true']:.4g} | {r['D est']:.4g} | {r['t within 20 %']:.2f} |")
+    m = run.metrics
+    report.append(f"\n### Online stiffness estimation, standing ({duration:g} s, fore-aft sway ±3 cm at 1 Hz)\n")
+    report.append("\n".join(lines))
+    report.append(f"\nController (compliant, fed with the estimates): CoM RMS {1e3 * m['com_err_rms']:.2f} mm, "
+                  f"QP failures {m['qp_failures']}, fell {m['fell']}.")
+    for r in rows:
+        print(f"  {r['foot']}: K {r['K est']:.4g} (true {r['K true']:.4g}, {r['K err %']:+.1f} %), "
+              f"D {r['D est']:.4g} (true {r['D true']:.4g}), within 20 % from {r['t within 20 %']:.2f} s")
+    return rows
+
+
+WALK_KEYS = [("distance", "distance m", 1, ".3f"), ("com_err_3d_rms", "CoM RMS mm", 1e3, ".2f"),
+             ("com_err_3d_max", "CoM max mm", 1e3, ".2f"), ("swing_err_max", "swing err mm", 1e3, ".1f"),
+             ("foot_slip_max", "slip mm", 1e3, ".2f"), ("contact_slip_max", "contact slip mm", 1e3, ".2f"),
+             ("tau_ratio_max", "max τ/limit", 1, ".2f"), ("base_height_min", "base z min m", 1, ".4f"),
+             ("qp_failures", "QP fail", 1, "d"), ("fell", "fell", None, "")]
+
+
+def part_walk(out, distance, patch_distance, report):
+    results, rows = {}, []
+    terrain = Terrain.soft(K, D)
+    for label, cm in (("rigid", ContactModel("rigid")),
+                      ("compliant blend", ContactModel("compliant", K, D, sync="blend")),
+                      ("compliant open", ContactModel("compliant", K, D, sync="open", ground_height=None))):
+        t0 = time.perf_counter()
+        r = run_soft_walk(cm, terrain, distance=distance)
+        results[label] = r
+        rows.append({"terrain": "soft 10 kN/m", "label": label, **r.summary})
+        print(f"  walk {label:16s} CoM RMS {1e3 * r.summary['com_err_3d_rms']:.2f} mm  "
+              f"({time.perf_counter() - t0:.1f} s)", flush=True)
+    p = plots.plot_walk_comparison(results, out / "walk_soft.png",
+                                   title=f"crawl {distance:g} m on K = {K:.0f} N/m, D = {D:.0f} N s/m")
+    print(f"  figure {p}")
+    # walking from the rigid floor onto a soft patch, estimator feeding the compliant contacts
+    x0 = 0.45
+    est = TerrainEstimator(FEET, EstimatorParams())
+    prior = EstimatorParams()
+    t0 = time.perf_counter()
+    r = run_soft_walk(ContactModel("compliant", prior.k0, prior.d0, sync="blend"), Terrain.front_soft(K, D, x0=x0),
+                      distance=patch_distance, estimator=est)
+    rows.append({"terrain": f"rigid → soft patch (x > {x0} m)", "label": "compliant + estimator", **r.summary})
+    print(f"  walk onto patch: CoM RMS {1e3 * r.summary['com_err_3d_rms']:.2f} mm ({time.perf_counter() - t0:.1f} s)")
+    p = plots.plot_walk_estimation(r, out / "estimator_walk.png", x0,
+                                   title=f"walking {patch_distance:g} m from the rigid floor onto a 10 kN/m patch")
+    print(f"  figure {p}")
+    L = r.logs
+    t = L["t"][: len(L["k_est"])]
+    lines = ["| foot | first on patch t (s) | K est at end | MuJoCo K_eq at end | err % | within 20 % after entering (s) |",
+             "|---|---|---|---|---|---|"]
+    est_rows = []
+    for j, f in enumerate(r.feet_names):
+        kt = L["k_true"][:, j]
+        on = np.isfinite(kt) & (kt < 3e4)
+        i0 = int(np.argmax(on)) if on.any() else None
+        k_end = est[f].stiffness
+        kt_end = float(kt[np.isfinite(kt)][-1])
+        if i0 is not None:
+            rel = np.abs(L["k_est"][i0:, j] / K - 1)
+            bad = np.nonzero(rel > 0.2)[0]
+            t20 = float(t[i0 + bad[-1] + 1] - t[i0]) if len(bad) and i0 + bad[-1] + 1 < len(t) else 0.0
+        else:
+            t20 = float("nan")
+        est_rows.append({"foot": f, "t_on": float(t[i0]) if i0 is not None else float("nan"), "k_end": k_end,
+                         "k_true_end": kt_end, "t20": t20})
+        lines.append(f"| {f} | {t[i0] if i0 is not None else float('nan'):.2f} | {k_end:.4g} | {kt_end:.4g} | "
+                     f"{100 * (k_end / kt_end - 1):+.1f} | {t20:.2f} |")
+    report.append(f"\n### Crawl on soft ground ({distance:g} m) and onto a soft patch ({patch_distance:g} m)\n")
+    report.append(table(rows, WALK_KEYS, keys=("terrain", "label")))
+    report.append("\nEstimator while walking onto the patch:\n")
+    report.append("\n".join(lines))
+    return rows + est_rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(pathlib.Path(__file__).resolve().parent.parent / "docs" / "soft_terrain"))
+    ap.add_argument("--only", nargs="*", default=["stand", "scan", "mismatch", "estimate", "walk"])
+    ap.add_argument("--quick", action="store_true", help="shorter runs (2.5 s stands, 0.3 m walks)")
+    args = ap.parse_args(argv)
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    dur = 2.5 if args.quick else 4.0
+    results, report = {}, []
+    wall = time.perf_counter()
+    parts = {
+        "stand": lambda: part_stand(out, dur, report),
+        "scan": lambda: part_scan(out, dur, report),
+        "mismatch": lambda: part_mismatch(out, dur, report),
+        "estimate": lambda: part_estimate(out, dur, report),
+        "walk": lambda: part_walk(out, 0.3 if args.quick else 0.5, 0.8 if args.quick else 1.2, report),
+    }
+    for name in args.only:
+        print(f"[{name}]", flush=True)
+        results[name] = parts[name]()
+    with open(out / "results.json", "w") as f:
+        json.dump(results, f, indent=1, default=lambda o: o.item() if hasattr(o, "item") else str(o))
+    (out / "tables.md").write_text("\n".join(report) + "\n")
+    print("\n".join(report))
+    print(f"\nwritten {out}/results.json, {out}/tables.md ({time.perf_counter() - wall:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
