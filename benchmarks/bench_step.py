@@ -20,45 +20,14 @@ import time
 import numpy as np
 
 import wbid
-
-HYQ_FEET = ["lf_foot", "lh_foot", "rf_foot", "rh_foot"]
-
-
-def _settings(formulation, solver):
-    s = wbid.ControllerSettings()
-    s.formulation = wbid.FormulationType.Full if formulation == "full" else wbid.FormulationType.Reduced
-    s.solver = solver
-    return s
-
+from wbid import problems
 
 def hyq(formulation, solver):
-    robot = wbid.load_robot("hyq")
-    ctrl = wbid.Controller(robot, _settings(formulation, solver))
-    q = robot.reference_configuration("standing")
-    com = wbid.CoMTask(kp=100.0, kd=20.0)
-    trunk = wbid.FrameTask(robot, "trunk", weight=0.5, type=wbid.FrameTaskType.Orientation, kp=100.0, kd=20.0)
-    trunk.set_reference(np.zeros(3), np.eye(3))
-    posture = wbid.PostureTask(robot, weight=1e-2, kp=10.0, kd=6.0)
-    posture.set_reference_from_configuration(q)
-    for t in (com, trunk, posture):
-        ctrl.add_task(t)
-    for foot in HYQ_FEET:
-        ctrl.add_contact(wbid.PointContact(robot, foot, mu=0.7))
-    return robot, ctrl, q, com
+    return problems.hyq_standing(formulation, solver)
 
 
 def talos(formulation, solver):
-    robot = wbid.load_robot("talos")
-    ctrl = wbid.Controller(robot, _settings(formulation, solver))
-    q = robot.reference_configuration("half_sitting")
-    com = wbid.CoMTask(kp=50.0, kd=14.0)
-    posture = wbid.PostureTask(robot, weight=1e-2, kp=10.0, kd=6.0)
-    posture.set_reference_from_configuration(q)
-    ctrl.add_task(com)
-    ctrl.add_task(posture)
-    for sole in ("left_sole_link", "right_sole_link"):
-        ctrl.add_contact(wbid.SurfaceContact(robot, sole, 0.2, 0.1, mu=0.7))
-    return robot, ctrl, q, com
+    return problems.talos_standing(formulation, solver)
 
 
 def run(make, formulation, solver, steps):

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import wbid
+from wbid import problems
 from wbid_helpers import HYQ_FEET, hyq_standing, random_hyq_state, settings
 
 
@@ -82,19 +83,9 @@ def test_backends_agree_on_talos_standing():
     results = {}
     for formulation in ("full", "reduced"):
         for solver in wbid.available_solvers():
-            robot = wbid.load_robot("talos")
             # ProxQP stops on a dual residual of 1e-9: with a force regularisation of curvature w
             # its forces are accurate to ~1e-9 / w, so this comparison uses w = 1e-5.
-            ctrl = wbid.Controller(robot, settings(formulation, solver, force_reg=1e-5))
-            q = robot.reference_configuration("half_sitting")
-            com = wbid.CoMTask(kp=50.0, kd=14.0)
-            posture = wbid.PostureTask(robot, weight=1e-2, kp=10.0, kd=6.0)
-            posture.set_reference_from_configuration(q)
-            ctrl.add_task(com)
-            ctrl.add_task(posture)
-            for sole in ("left_sole_link", "right_sole_link"):
-                ctrl.add_contact(wbid.SurfaceContact(robot, sole, 0.2, 0.1, mu=0.7))
-            ctrl.update(q, np.zeros(robot.nv))
+            robot, ctrl, q, com = problems.talos_standing(formulation, solver, force_regularization=1e-5)
             com.set_reference(ctrl.state.com + np.array([0.01, 0.02, -0.01]))
             sol = ctrl.step(q, np.zeros(robot.nv))
             assert sol.ok, sol.message
@@ -108,17 +99,8 @@ def test_backends_agree_on_talos_standing():
 
 
 def test_surface_contact_keeps_the_centre_of_pressure_in_the_sole():
-    robot = wbid.load_robot("talos")
-    ctrl = wbid.Controller(robot, settings(force_reg=1e-7))
-    q = robot.reference_configuration("half_sitting")
-    com = wbid.CoMTask(kp=50.0, kd=14.0)
-    ctrl.add_task(com)
-    posture = wbid.PostureTask(robot, weight=1e-2, kp=10.0, kd=6.0)
-    posture.set_reference_from_configuration(q)
-    ctrl.add_task(posture)
+    robot, ctrl, q, com = problems.talos_standing(n_soles=1)
     length, width = 0.2, 0.1
-    ctrl.add_contact(wbid.SurfaceContact(robot, "left_sole_link", length, width))
-    ctrl.update(q, np.zeros(robot.nv))
     # Ask for a large CoM acceleration sideways: the sole's corner forces limit the moment.
     com.set_reference(ctrl.state.com + np.array([0.05, 0.2, 0.0]))
     sol = ctrl.step(q, np.zeros(robot.nv))

@@ -7,9 +7,9 @@ import numpy as np
 import pinocchio as pin
 
 import wbid
+from wbid import problems
 from wbid.loading import MODELS, robots_dir
-
-HYQ_FEET = ["lf_foot", "lh_foot", "rf_foot", "rh_foot"]
+from wbid.problems import HYQ_FEET  # noqa: F401
 
 
 def pin_model(name: str) -> pin.Model:
@@ -20,33 +20,18 @@ def pin_model(name: str) -> pin.Model:
 
 def settings(formulation="reduced", solver="eiquadprog", acc_reg=1e-6, force_reg=1e-7, torque_limits=True,
              eliminate_contacts=True):
-    s = wbid.ControllerSettings()
-    s.eliminate_contacts = eliminate_contacts
-    s.formulation = wbid.FormulationType.Full if formulation == "full" else wbid.FormulationType.Reduced
-    s.solver = solver
-    s.acceleration_regularization = acc_reg
-    s.force_regularization = force_reg
-    s.torque_limits = torque_limits
-    return s
+    return problems.settings(formulation, solver, acceleration_regularization=acc_reg,
+                             force_regularization=force_reg, torque_limits=torque_limits,
+                             eliminate_contacts=eliminate_contacts)
 
 
 def hyq_standing(formulation="reduced", solver="eiquadprog", n_feet=4, force_reg=1e-7, **kw):
     """HyQ with CoM, trunk orientation and posture tasks and point contacts at the feet."""
-    robot = wbid.load_robot("hyq")
-    ctrl = wbid.Controller(robot, settings(formulation, solver, force_reg=force_reg, **kw))
-    q = robot.reference_configuration("standing")
-    com = wbid.CoMTask(weight=1.0, kp=100.0, kd=20.0)
-    trunk = wbid.FrameTask(robot, "trunk", weight=0.5, type=wbid.FrameTaskType.Orientation, kp=100.0, kd=20.0)
-    posture = wbid.PostureTask(robot, weight=1e-2, kp=10.0, kd=6.0)
-    posture.set_reference_from_configuration(q)
-    trunk.set_reference(np.zeros(3), np.eye(3))
-    for t in (com, trunk, posture):
-        ctrl.add_task(t)
-    for foot in HYQ_FEET[:n_feet]:
-        ctrl.add_contact(wbid.PointContact(robot, foot, mu=0.7))
-    ctrl.update(q, np.zeros(robot.nv))
-    com.set_reference(ctrl.state.com)
-    return robot, ctrl, q, com
+    return problems.hyq_standing(formulation, solver, n_feet, force_regularization=force_reg,
+                                 **{_FIELDS.get(k, k): v for k, v in kw.items()})
+
+
+_FIELDS = {"acc_reg": "acceleration_regularization"}
 
 
 def random_hyq_state(robot, rng, q0, joint_spread=0.2, vel_spread=0.5):
