@@ -19,12 +19,11 @@ struct Controller::Workspace {
   QpResult result;
   Solution solution;
   VectorXd eq_residual, in_values;  // constraint check of the solution
-  // The QP without its equalities, when the structure allows (reduced formulation, legs).
+  // The QP in the free variables z, when the structure allows (reduced formulation, legs).
   bool eliminate = false;
   ContactElimination elimination;
-  QpProblem reduced_qp;
-  QpResult reduced_result;
-  std::unique_ptr<QpSolver> fallback;  // for the original QP, when elimination declines
+  QpResult z_result;
+  std::unique_ptr<QpSolver> fallback;  // for the QP in y, on a tick when elimination declines
 };
 
 namespace {
@@ -190,7 +189,8 @@ const Solution& Controller::solve() {
   solution_ = &ws.solution;
   Solution& sol = ws.solution;
   QpProblem& qp = ws.qp;
-  ws.formulation.build(state_, contacts_, tasks_, constraints_, qp);
+  const bool in_z =
+      ws.formulation.build(state_, contacts_, tasks_, constraints_, qp, ws.eliminate ? &ws.elimination : nullptr);
   const auto t1 = Clock::now();
   sol.timings = {};
   sol.timings.update = update_time_;
@@ -210,15 +210,20 @@ const Solution& Controller::solve() {
     return fail(ws, SolveStatus::NumericalError, "the QP has non-finite entries (check task references)");
 
   QpResult& result = ws.result;
-  if (ws.eliminate && ws.elimination.reduce(qp, ws.reduced_qp)) {
-    ws.solver->solve(ws.reduced_qp, ws.reduced_result);
-    ws.elimination.expand(qp, ws.reduced_result, result);
-  } else if (ws.eliminate) {  // a near-singular leg this tick: the original QP
+  if (in_z) {
+    ws.solver->solve(qp, ws.z_result);
+    result.status = ws.z_result.status;
+    result.iterations = ws.z_result.iterations;
+    result.objective = ws.z_result.objective;
+    result.active = ws.z_result.active;
+    ws.elimination.expand(ws.z_result.y, result.y);
+  } else if (ws.eliminate) {  // a near-singular leg this tick: the QP in y
     if (!ws.fallback) ws.fallback = make_solver(settings_.solver);
     ws.fallback->solve(qp, result);
   } else {
     ws.solver->solve(qp, result);
   }
+  const VectorXd& x = in_z ? ws.z_result.y : result.y;  // the QP's own variables
   sol.timings.solve = micros(t1, Clock::now());
   sol.iterations = result.iterations;
   sol.objective = result.objective;
@@ -232,17 +237,20 @@ const Solution& Controller::solve() {
                                 std::to_string(qp.n_in()) + " inequalities)");
   }
   // A solver that claims success must satisfy the constraints.
+  // (The equalities in y, whether the QP was in y or in z.)
+  const MatrixXd& A = ws.formulation.equality_matrix();
+  const VectorXd& b = ws.formulation.equality_vector();
   VectorXd& eq_residual = ws.eq_residual;
   VectorXd& in_values = ws.in_values;
-  eq_residual.resize(qp.n_eq());
+  eq_residual.resize(b.size());
   in_values.resize(qp.n_in());
-  eq_residual.noalias() = qp.A * result.y;
-  eq_residual -= qp.b;
-  in_values.noalias() = qp.C * result.y;
-  const double eq_err = qp.n_eq() ? eq_residual.cwiseAbs().maxCoeff() : 0.0;
+  eq_residual.noalias() = A * result.y;
+  eq_residual -= b;
+  in_values.noalias() = qp.C * x;
+  const double eq_err = b.size() ? eq_residual.cwiseAbs().maxCoeff() : 0.0;
   const double in_err =
       qp.n_in() ? std::max((qp.l - in_values).maxCoeff(), (in_values - qp.u).maxCoeff()) : 0.0;
-  const double scale = 1.0 + (qp.n_eq() ? qp.b.cwiseAbs().maxCoeff() : 0.0);
+  const double scale = 1.0 + (b.size() ? b.cwiseAbs().maxCoeff() : 0.0);
   if (eq_err > 1e-6 * scale || in_err > 1e-6 * scale)
     return fail(ws, SolveStatus::NumericalError,
                 "QP solution violates its constraints (equality " + std::to_string(eq_err) +

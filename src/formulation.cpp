@@ -62,19 +62,37 @@ void Formulation::map_rows(const LinearRows& rows, const RobotState& state,
   offset.noalias() = rows.A_tau * state.h().tail(na);
 }
 
+void Formulation::map_rows_to_qp(const LinearRows& rows, const RobotState& state,
+                                 const ContactSet& contacts, Eigen::Ref<MatrixXd> out,
+                                 Eigen::Ref<VectorXd> offset) {
+  if (!elim_) return map_rows(rows, state, contacts, out, offset);
+  const int r = rows.rows();
+  reserve(mapped_y_, r, num_variables(state.robot(), contacts.nf()));
+  auto Ay = mapped_y_.topRows(r);
+  map_rows(rows, state, contacts, Ay, offset);
+  elim_->to_reduced(Ay, out, offset);
+}
+
 void Formulation::add_cost(const LinearRows& rows, double weight, const RobotState& state,
                            const ContactSet& contacts, QpProblem& qp) {
   const int r = rows.rows(), n = qp.n();
   if (r == 0 || weight == 0.0) return;
-  if (rows.is_selection()) {  // unit rows: the diagonal and g only
+  if (rows.is_selection()) {  // unit rows: w (y_j − b)²
     const int col0 = rows.selection_block == LinearRows::Selection::Qdd
                          ? 0
                          : force_offset(type_, state.robot());
     for (int i = 0; i < r; ++i) {
       if (rows.selection[i] < 0) continue;
-      const int c = col0 + rows.selection[i];
-      qp.H(c, c) += 2.0 * weight;
-      qp.g[c] -= 2.0 * weight * rows.lower[i];
+      const int j = col0 + rows.selection[i];
+      const int zc = elim_ ? elim_->z_index(j) : j;
+      if (zc >= 0) {  // a variable of the QP: the diagonal and g
+        qp.H(zc, zc) += 2.0 * weight;
+        qp.g[zc] -= 2.0 * weight * rows.lower[i];
+      } else {  // basic: y_j = y0 + x z, a rank-one term
+        const int b = elim_->basic_index(j);
+        qp.H.selfadjointView<Eigen::Lower>().rankUpdate(elim_->X().row(b).transpose(), 2.0 * weight);
+        qp.g.noalias() += 2.0 * weight * (elim_->yB0()[b] - rows.lower[i]) * elim_->X().row(b).transpose();
+      }
     }
     return;
   }
@@ -82,16 +100,17 @@ void Formulation::add_cost(const LinearRows& rows, double weight, const RobotSta
   reserve(offset_, r);
   auto A = mapped_.topRows(r);
   auto c = offset_.head(r);
-  map_rows(rows, state, contacts, A, c);
+  map_rows_to_qp(rows, state, contacts, A, c);
   // weight ‖A y + c − b‖² = yᵀ (w AᵀA) y + 2 w (c − b)ᵀ A y + const, halved for ½ yᵀ H y + gᵀ y.
   c -= rows.b();
   qp.H.selfadjointView<Eigen::Lower>().rankUpdate(A.transpose(), 2.0 * weight);
   qp.g.noalias() += 2.0 * weight * A.transpose() * c;
 }
 
-void Formulation::build(const RobotState& state, const ContactSet& contacts,
+bool Formulation::build(const RobotState& state, const ContactSet& contacts,
                         const std::vector<std::shared_ptr<Task>>& tasks,
-                        const std::vector<std::shared_ptr<Constraint>>& constraints, QpProblem& qp) {
+                        const std::vector<std::shared_ptr<Constraint>>& constraints, QpProblem& qp,
+                        ContactElimination* elimination) {
   const RobotModel& robot = state.robot();
   const int nv = robot.nv(), na = robot.na(), nb = robot.base_dofs(), nf = contacts.nf();
   const int f0 = force_offset(type_, robot);
@@ -108,7 +127,36 @@ void Formulation::build(const RobotState& state, const ContactSet& contacts,
   }
   for (int i = 0; i < contacts.size(); ++i) n_in += contacts[i].inequality_rows();
   const int n_dyn = type_ == FormulationType::Full ? nv : nb;
-  qp.resize(n, n_dyn + contacts.motion_rows(), n_in);
+  const int n_eq = n_dyn + contacts.motion_rows();
+
+  // Equalities in y: dynamics, then contacts.
+  eq_A_.setZero(n_eq, n);
+  eq_b_.resize(n_eq);
+  eq_blocks_.clear();
+  eq_blocks_.push_back({"dynamics", 0, n_dyn, nullptr, nullptr});
+  // M q̈ − Sᵀ τ − J_fᵀ f = −h, all rows (full) or the base rows (reduced).
+  eq_A_.block(0, 0, n_dyn, nv) = state.M().topRows(n_dyn);
+  if (nf > 0) eq_A_.block(0, f0, n_dyn, nf) = -Jf_.leftCols(n_dyn).transpose();
+  if (type_ == FormulationType::Full) eq_A_.block(nb, nv, na, na).diagonal().setConstant(-1.0);
+  eq_b_.head(n_dyn) = -state.h().head(n_dyn);
+  int row = n_dyn;
+  for (int i = 0; i < contacts.size(); ++i) {
+    const Contact& c = contacts[i];
+    eq_blocks_.push_back({"contact", row, c.motion_dim(), nullptr, &c});
+    eq_A_.block(row, 0, c.motion_dim(), nv) = c.motion_jacobian();
+    if (c.couples_force())
+      eq_A_.block(row, f0 + contacts.offset(i), c.motion_dim(), c.force_dim()) = c.motion_force_matrix();
+    eq_b_.segment(row, c.motion_dim()) = c.motion_rhs();
+    row += c.motion_dim();
+  }
+  // In z when the equalities factor (then all of f is free: its columns come last in z).
+  elim_ = elimination && elimination->factor(eq_A_, eq_b_) ? elimination : nullptr;
+  const int f0_qp = elim_ ? f0 - n_eq : f0;
+  qp.resize(elim_ ? elim_->nz() : n, elim_ ? 0 : n_eq, n_in);
+  if (!elim_) {
+    qp.A = eq_A_;
+    qp.b = eq_b_;
+  }
 
   // Costs.
   if (task_rows_.size() < tasks.size()) task_rows_.resize(tasks.size());
@@ -129,25 +177,6 @@ void Formulation::build(const RobotState& state, const ContactSet& contacts,
   }
   qp.H.triangularView<Eigen::StrictlyUpper>() = qp.H.transpose();
 
-  // Equalities: dynamics, then contacts.
-  eq_blocks_.clear();
-  eq_blocks_.push_back({"dynamics", 0, n_dyn, nullptr, nullptr});
-  // M q̈ − Sᵀ τ − J_fᵀ f = −h, all rows (full) or the base rows (reduced).
-  qp.A.block(0, 0, n_dyn, nv) = state.M().topRows(n_dyn);
-  if (nf > 0) qp.A.block(0, f0, n_dyn, nf) = -Jf_.leftCols(n_dyn).transpose();
-  if (type_ == FormulationType::Full) qp.A.block(nb, nv, na, na).diagonal().setConstant(-1.0);
-  qp.b.head(n_dyn) = -state.h().head(n_dyn);
-  int row = n_dyn;
-  for (int i = 0; i < contacts.size(); ++i) {
-    const Contact& c = contacts[i];
-    eq_blocks_.push_back({"contact", row, c.motion_dim(), nullptr, &c});
-    qp.A.block(row, 0, c.motion_dim(), nv) = c.motion_jacobian();
-    if (c.couples_force())
-      qp.A.block(row, f0 + contacts.offset(i), c.motion_dim(), c.force_dim()) = c.motion_force_matrix();
-    qp.b.segment(row, c.motion_dim()) = c.motion_rhs();
-    row += c.motion_dim();
-  }
-
   // Inequalities: constraints, then friction cones.
   in_blocks_.clear();
   row = 0;
@@ -158,7 +187,7 @@ void Formulation::build(const RobotState& state, const ContactSet& contacts,
     in_blocks_.push_back({"constraint", row, r, constraints[i].get(), nullptr});
     reserve(offset_, r);
     auto c = offset_.head(r);
-    map_rows(rows, state, contacts, qp.C.middleRows(row, r), c);
+    map_rows_to_qp(rows, state, contacts, qp.C.middleRows(row, r), c);
     qp.l.segment(row, r) = rows.lower - c;
     qp.u.segment(row, r) = rows.upper - c;
     row += r;
@@ -167,10 +196,13 @@ void Formulation::build(const RobotState& state, const ContactSet& contacts,
     const Contact& c = contacts[i];
     const int r = c.inequality_rows();
     in_blocks_.push_back({"friction", row, r, nullptr, &c});
-    c.inequalities(qp.C.block(row, f0 + contacts.offset(i), r, c.force_dim()), qp.l.segment(row, r),
-                   qp.u.segment(row, r));
+    c.inequalities(qp.C.block(row, f0_qp + contacts.offset(i), r, c.force_dim()),
+                   qp.l.segment(row, r), qp.u.segment(row, r));
     row += r;
   }
+  const bool in_z = elim_ != nullptr;
+  elim_ = nullptr;
+  return in_z;
 }
 
 void Formulation::recover(const VectorXd& y, const RobotState& state, const ContactSet& contacts,

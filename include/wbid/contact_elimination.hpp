@@ -5,15 +5,13 @@
 // with J_L square (a 3-joint leg for a point foot, a 6-joint leg for a sole). So
 //   q̈_L = J_L⁻¹ (r − J_b q̈_b)           (one small LU per leg)
 //   q̈_b = M̃⁻¹ (b̃ − A_N z)                (one 6x6 LU, M̃ = M_bb − Σ M_bL J_L⁻¹ J_b)
-// give y = y0 + Z z over the free variables z = (the other joints' q̈, the contact forces f),
-// and the solver gets a QP in z with the same inequality rows and no equality. The solution is
-// that of the original QP; `reduce` declines (the caller solves the original QP) when a leg or
-// the base block is near singular.
+// give the basic variables y_B = y_B0 + X z in terms of the free ones z = (the other joints' q̈,
+// the contact forces f), and the formulation builds its costs and inequalities directly in z:
+// a smaller QP with no equality, whose solution is that of the original one.
 #include <Eigen/LU>
 #include <vector>
 
 #include "wbid/contacts/contact.hpp"
-#include "wbid/solvers/qp_problem.hpp"
 
 namespace wbid {
 
@@ -22,10 +20,22 @@ class ContactElimination {
   /// Sets up the index sets; returns false when the problem lacks the structure (fixed base,
   /// compliant contacts, legs that share joints or do not match their contact's rows).
   bool setup(const RobotModel& robot, const ContactSet& contacts);
-  /// Builds the QP in z from the reduced formulation's QP in y.
-  bool reduce(const QpProblem& qp, QpProblem& reduced);
-  /// y from the reduced solution; same inequality active set; objective of the original QP.
-  void expand(const QpProblem& qp, const QpResult& reduced, QpResult& result) const;
+  /// Solves the equalities A y = b (base rows, then the contacts' rows) for y_B = y_B0 + X z.
+  /// Returns false when a leg or the base block is near singular.
+  bool factor(const MatrixXd& A, const VectorXd& b);
+
+  int nz() const { return nz_; }
+  /// Index in z of the variable y_j, or −1 if it is basic.
+  int z_index(int j) const { return z_index_[j]; }
+  /// Row of X of the basic variable y_j, or −1 if it is free.
+  int basic_index(int j) const { return basic_index_[j]; }
+  const MatrixXd& X() const { return X_; }
+  const VectorXd& yB0() const { return yB0_; }
+  /// Rows R y (r x n) as R_z z + offset: R_z = R_N + R_B X, offset += R_B y_B0.
+  void to_reduced(const Eigen::Ref<const MatrixXd>& rows, Eigen::Ref<MatrixXd> rows_z,
+                  Eigen::Ref<VectorXd> offset);
+  /// y from z.
+  void expand(const VectorXd& z, VectorXd& y) const;
 
  private:
   struct Leg {
@@ -37,10 +47,10 @@ class ContactElimination {
   };
   int n_ = 0, nb_ = 0, nz_ = 0;
   std::vector<Leg> legs_;
-  Eigen::VectorXi basic_, free_;  // indices in y
+  Eigen::VectorXi basic_, free_, z_index_, basic_index_;  // basic_ / free_: indices in y
   Eigen::PartialPivLU<MatrixXd> base_lu_;
-  MatrixXd Mt_, A0N_, Zb_, X_, HBB_, HBN_, HNN_, HX_;
-  VectorXd bt_, qb0_, yB0_, gB_, gN_, cb_;
+  MatrixXd Mt_, A0N_, Zb_, X_, RB_;
+  VectorXd bt_, qb0_, yB0_;
 };
 
 }  // namespace wbid

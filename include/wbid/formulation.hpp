@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "wbid/constraints/constraint.hpp"
+#include "wbid/contact_elimination.hpp"
 #include "wbid/contacts/contact.hpp"
 #include "wbid/solvers/qp_problem.hpp"
 #include "wbid/tasks/task.hpp"
@@ -33,10 +34,16 @@ class Formulation {
   explicit Formulation(FormulationType type) : type_(type) {}
   FormulationType type() const { return type_; }
 
-  /// Builds the QP for the current state (the contacts must be computed).
-  void build(const RobotState& state, const ContactSet& contacts,
+  /// Builds the QP for the current state (the contacts must be computed). With an `elimination`
+  /// that can factor this tick's equalities, the QP is in its free variables z (no equality,
+  /// y = expand(z)); returns whether it is.
+  bool build(const RobotState& state, const ContactSet& contacts,
              const std::vector<std::shared_ptr<Task>>& tasks,
-             const std::vector<std::shared_ptr<Constraint>>& constraints, QpProblem& qp);
+             const std::vector<std::shared_ptr<Constraint>>& constraints, QpProblem& qp,
+             ContactElimination* elimination = nullptr);
+  /// The equalities A y = b of the last build (in y, also when the QP is in z).
+  const MatrixXd& equality_matrix() const { return eq_A_; }
+  const VectorXd& equality_vector() const { return eq_b_; }
   /// Splits the solution y into q̈, τ, f.
   void recover(const VectorXd& y, const RobotState& state, const ContactSet& contacts,
                VectorXd& qdd, VectorXd& tau, VectorXd& f) const;
@@ -54,6 +61,9 @@ class Formulation {
   /// term that the τ substitution adds (rows · y + offset).
   void map_rows(const LinearRows& rows, const RobotState& state, const ContactSet& contacts,
                 Eigen::Ref<MatrixXd> out, Eigen::Ref<VectorXd> offset);
+  /// map_rows, then into z when the QP is in z.
+  void map_rows_to_qp(const LinearRows& rows, const RobotState& state, const ContactSet& contacts,
+                      Eigen::Ref<MatrixXd> out, Eigen::Ref<VectorXd> offset);
   void add_cost(const LinearRows& rows, double weight, const RobotState& state,
                 const ContactSet& contacts, QpProblem& qp);
   void stack_force_jacobian(const RobotState& state, const ContactSet& contacts);
@@ -62,8 +72,9 @@ class Formulation {
   double dynamics_weight_ = 1e-3;
   std::vector<LinearRows> task_rows_;  // one per task: sizes stay put from tick to tick
   LinearRows dynamics_rows_;
-  MatrixXd mapped_, Jf_;
-  VectorXd offset_;
+  MatrixXd mapped_, mapped_y_, Jf_, eq_A_;
+  VectorXd offset_, eq_b_;
+  ContactElimination* elim_ = nullptr;  // during a build in z
   std::vector<LinearRows> constraint_rows_;
   std::vector<RowBlock> eq_blocks_, in_blocks_;
 };

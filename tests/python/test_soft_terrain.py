@@ -3,7 +3,7 @@ MuJoCo on a compliant floor built with the soft-ground design rule.
 
 Everything asserted on the robot's behaviour is measured on the simulator (MuJoCo's CoM, base
 pose, foot sites, contact forces and the contact rows' actual stiffness), not on the
-controller's own output. About 15 s in total.
+controller's own output. About 7 s in total.
 """
 
 import numpy as np
