@@ -44,9 +44,20 @@ void Formulation::map_rows(const LinearRows& rows, const RobotState& state,
   out.setZero();
   offset.setZero();
   if (rows.is_selection()) {
-    const int col0 = rows.selection_block == LinearRows::Selection::Qdd ? 0 : f0;
-    for (int i = 0; i < rows.rows(); ++i)
-      if (rows.selection[i] >= 0) out(i, col0 + rows.selection[i]) = 1.0;
+    const bool tau = rows.selection_block == LinearRows::Selection::Tau;
+    const int col0 = rows.selection_block == LinearRows::Selection::F ? f0 : tau ? nv : 0;
+    for (int i = 0; i < rows.rows(); ++i) {
+      const int j = rows.selection[i];
+      if (j < 0) continue;
+      if (!tau || type_ == FormulationType::Full) {
+        out(i, col0 + j) = 1.0;
+      } else {  // reduced: τ_j = M_j q̈ + h_j − J_fjᵀ f, row j of the actuated dynamics
+        const int k = robot.base_dofs() + j;
+        out.row(i).head(nv) = state.M().row(k);
+        if (nf > 0) out.row(i).segment(f0, nf) = -Jf_.col(k).transpose();
+        offset[i] = state.h()[k];
+      }
+    }
     return;
   }
   if (rows.A_qdd.cols()) out.leftCols(nv) = rows.A_qdd;
@@ -77,22 +88,33 @@ void Formulation::add_cost(const LinearRows& rows, double weight, const RobotSta
                            const ContactSet& contacts, QpProblem& qp) {
   const int r = rows.rows(), n = qp.n();
   if (r == 0 || weight == 0.0) return;
-  if (rows.is_selection()) {  // unit rows: w (y_j − b)²
-    const int col0 = rows.selection_block == LinearRows::Selection::Qdd
-                         ? 0
-                         : force_offset(type_, state.robot());
+  const bool tau_rows = rows.selection_block == LinearRows::Selection::Tau;
+  if (rows.is_selection() && !(tau_rows && type_ == FormulationType::Reduced)) {
+    // Unit rows w (y_j − b)²: the diagonal for a variable of the QP; for a basic variable
+    // y_j = y0 + x z, the rows √(2w) x stacked for one rank update.
+    const int col0 = rows.selection_block == LinearRows::Selection::F ? force_offset(type_, state.robot())
+                     : tau_rows                                        ? state.robot().nv()
+                                                                       : 0;
+    reserve(mapped_, r, n);
+    reserve(offset_, r);
+    int k = 0;
     for (int i = 0; i < r; ++i) {
       if (rows.selection[i] < 0) continue;
       const int j = col0 + rows.selection[i];
       const int zc = elim_ ? elim_->z_index(j) : j;
-      if (zc >= 0) {  // a variable of the QP: the diagonal and g
+      if (zc >= 0) {
         qp.H(zc, zc) += 2.0 * weight;
         qp.g[zc] -= 2.0 * weight * rows.lower[i];
-      } else {  // basic: y_j = y0 + x z, a rank-one term
-        const int b = elim_->basic_index(j);
-        qp.H.selfadjointView<Eigen::Lower>().rankUpdate(elim_->X().row(b).transpose(), 2.0 * weight);
-        qp.g.noalias() += 2.0 * weight * (elim_->yB0()[b] - rows.lower[i]) * elim_->X().row(b).transpose();
+        continue;
       }
+      const int b = elim_->basic_index(j);
+      mapped_.row(k) = elim_->X().row(b);
+      offset_[k] = elim_->yB0()[b] - rows.lower[i];
+      ++k;
+    }
+    if (k > 0) {
+      qp.H.selfadjointView<Eigen::Lower>().rankUpdate(mapped_.topRows(k).transpose(), 2.0 * weight);
+      qp.g.noalias() += 2.0 * weight * mapped_.topRows(k).transpose() * offset_.head(k);
     }
     return;
   }

@@ -11,7 +11,7 @@ namespace wbid {
 struct LinearRows {
   /// Unit rows: row i is the variable `selection[i]` of one block (−1: an empty row). The
   /// formulation then adds them to the QP's diagonal instead of forming dense products.
-  enum class Selection { None, Qdd, F };
+  enum class Selection { None, Qdd, Tau, F };
 
   MatrixXd A_qdd;  // rows x nv (or 0 columns)
   MatrixXd A_tau;  // rows x na (or 0 columns)
@@ -22,7 +22,7 @@ struct LinearRows {
 
   int rows() const { return static_cast<int>(lower.size()); }
   bool has_qdd() const { return A_qdd.cols() > 0 || selection_block == Selection::Qdd; }
-  bool has_tau() const { return A_tau.cols() > 0; }
+  bool has_tau() const { return A_tau.cols() > 0 || selection_block == Selection::Tau; }
   bool has_f() const { return A_f.cols() > 0 || selection_block == Selection::F; }
   /// Target of a cost row (lower == upper).
   const VectorXd& b() const { return lower; }

@@ -22,8 +22,8 @@ void TorqueLimits::set_limits(const Eigen::Ref<const VectorXd>& tau_min,
 
 void TorqueLimits::compute(const RobotState&, const ContactSet&, LinearRows& rows) {
   const int na = static_cast<int>(tau_min_.size());
-  rows.resize(na, 0, na, 0);
-  rows.A_tau.setIdentity();
+  rows.resize_selection(na, LinearRows::Selection::Tau);
+  for (int i = 0; i < na; ++i) rows.selection[i] = i;
   rows.lower = tau_min_;
   rows.upper = tau_max_;
 }

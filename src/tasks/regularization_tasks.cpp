@@ -49,8 +49,8 @@ void TorqueTask::set_reference(const Eigen::Ref<const VectorXd>& tau) {
 
 void TorqueTask::compute(const RobotState&, const ContactSet&, LinearRows& rows) {
   const int na = static_cast<int>(tau_des_.size());
-  rows.resize(na, 0, na, 0);
-  rows.A_tau.setIdentity();
+  rows.resize_selection(na, LinearRows::Selection::Tau);
+  for (int i = 0; i < na; ++i) rows.selection[i] = i;
   rows.set_target(tau_des_);
 }
 
@@ -86,8 +86,8 @@ void ForceRegularization::compute(const RobotState& state, const ContactSet& con
   if (weighting_ == ForceWeighting::MinimizeTorques) {
     const int na = state.robot().na();
     dim_ = na;
-    rows.resize(na, 0, na, 0);
-    rows.A_tau.setIdentity();
+    rows.resize_selection(na, LinearRows::Selection::Tau);
+    for (int i = 0; i < na; ++i) rows.selection[i] = i;
   } else if (weighting_ == ForceWeighting::Identity) {
     dim_ = nf;
     rows.resize_selection(nf, LinearRows::Selection::F);
