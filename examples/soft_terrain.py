@@ -117,14 +117,18 @@ def part_stand(out, duration, report):
 
 def part_scan(out, duration, report):
     rows = []
-    for k in (5e3, 1e4, 2e4):
+    for k in (5e3, 1e4, 2e4, None):
+        # None: MuJoCo's rigid default floor (K_eq ≈ 9.9e4 N/m, B_eq ≈ 4.0e3 N s/m)
+        terrain = Terrain.rigid() if k is None else Terrain.soft(k, D)
+        kc, dc = (9.9e4, 4.0e3) if k is None else (k, D)
         for dname in (MILD, AGGRESSIVE):
-            for label, cm, pt in (variants(k, D)[0], variants(k, D)[3]):
-                run = run_stand(cm, Terrain.soft(k, D), DISTURBANCES[dname], duration=duration,
+            for label, cm, pt in (variants(kc, dc)[0], variants(kc, dc)[3]):
+                run = run_stand(cm, terrain, DISTURBANCES[dname], duration=duration,
                                 position_task=pt, label=label, stop_on_fall=False)
-                rows.append(stand_row(run, dname, K=f"{k / 1e3:.0f} kN/m"))
-                print(f"  K={k:.0e} {dname:20s} {label:20s} CoM {1e3 * run.metrics['com_err_rms']:7.2f} mm", flush=True)
-    report.append("\n### Terrain stiffness scan (D = 200 N s/m)\n")
+                rows.append(stand_row(run, dname, K="rigid floor" if k is None else f"{k / 1e3:.0f} kN/m"))
+                print(f"  K={k or 0:.0e} {dname:20s} {label:20s} CoM {1e3 * run.metrics['com_err_rms']:7.2f} mm", flush=True)
+    report.append("\n### Terrain stiffness scan (D = 200 N s/m; rigid floor: compliant contacts with "
+                  "K = 99 kN/m, D = 4 kN s/m)\n")
     report.append(table(rows, STAND_COLUMNS, keys=("K", "disturbance", "label")))
     return rows
 
@@ -220,25 +224,20 @@ def part_walk(out, distance, patch_distance, report):
     print(f"  figure {p}")
     L = r.logs
     t = L["t"][: len(L["k_est"])]
-    lines = ["| foot | first on patch t (s) | K est at end | MuJoCo K_eq at end | err % | within 20 % after entering (s) |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| foot | first patch contact t (s) | K est 0.5 s later | on-patch stance time within 20 % | "
+             "K est at end | MuJoCo K_eq at end |", "|---|---|---|---|---|---|"]
     est_rows = []
     for j, f in enumerate(r.feet_names):
-        kt = L["k_true"][:, j]
-        on = np.isfinite(kt) & (kt < 3e4)
+        on = (L["feet"][: len(t), j, 0] > x0 + 0.01) & L["contact"][: len(t), j]
         i0 = int(np.argmax(on)) if on.any() else None
-        k_end = est[f].stiffness
+        kt = L["k_true"][:, j]
         kt_end = float(kt[np.isfinite(kt)][-1])
-        if i0 is not None:
-            rel = np.abs(L["k_est"][i0:, j] / K - 1)
-            bad = np.nonzero(rel > 0.2)[0]
-            t20 = float(t[i0 + bad[-1] + 1] - t[i0]) if len(bad) and i0 + bad[-1] + 1 < len(t) else 0.0
-        else:
-            t20 = float("nan")
-        est_rows.append({"foot": f, "t_on": float(t[i0]) if i0 is not None else float("nan"), "k_end": k_end,
-                         "k_true_end": kt_end, "t20": t20})
-        lines.append(f"| {f} | {t[i0] if i0 is not None else float('nan'):.2f} | {k_end:.4g} | {kt_end:.4g} | "
-                     f"{100 * (k_end / kt_end - 1):+.1f} | {t20:.2f} |")
+        k_half = float(L["k_est"][min(i0 + 500, len(t) - 1), j]) if i0 is not None else float("nan")
+        frac = float(np.mean(np.abs(L["k_est"][on, j] / K - 1) <= 0.2)) if on.any() else float("nan")
+        est_rows.append({"foot": f, "t_on": float(t[i0]) if i0 is not None else float("nan"), "k_half": k_half,
+                         "frac_within_20": frac, "k_end": est[f].stiffness, "k_true_end": kt_end})
+        lines.append(f"| {f} | {t[i0] if i0 is not None else float('nan'):.2f} | {k_half:.4g} | {100 * frac:.1f} % | "
+                     f"{est[f].stiffness:.4g} | {kt_end:.4g} |")
     report.append(f"\n### Crawl on soft ground ({distance:g} m) and onto a soft patch ({patch_distance:g} m)\n")
     report.append(table(rows, WALK_KEYS, keys=("terrain", "label")))
     report.append("\nEstimator while walking onto the patch:\n")

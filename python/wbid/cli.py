@@ -45,6 +45,9 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--plot", default=None, help="write the walk figure to this PNG")
     w.add_argument("--video", default=None, help="record an MP4 (GIF if ffmpeg is missing)")
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
+    from .soft.options import add_soft_arguments
+
+    add_soft_arguments(w)  # --terrain soft|rigid, --contact-model compliant|rigid, --stiffness ...
 
     s = sub.add_parser("stand", help="standing balance in MuJoCo; prints torques and contact forces")
     s.add_argument("--robot", default="hyq", help=f"bundled config ({', '.join(robots)}) or a TOML path")
@@ -61,7 +64,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     if args.command == "walk":
         distance = args.distance if args.distance is not None or args.steps is not None else 1.0
-        result = walk.run_walk(
+        from .soft.options import run_walk_from_args
+
+        result = run_walk_from_args(
+            args,
             args.robot,
             distance=distance,
             steps=args.steps,

@@ -439,7 +439,8 @@ def _make_sim(config: RobotConfig, sim=None):
 
 
 def settled_configuration(sim, config: RobotConfig, q0: Optional[np.ndarray] = None,
-                          probe_duration: float = 0.3, **controller_kw) -> np.ndarray:
+                          probe_duration: float = 0.3, controller_factory=None,
+                          **controller_kw) -> np.ndarray:
     """Standing configuration with the feet already pressed into the (soft) simulated ground by
     their static penetration.
 
@@ -451,7 +452,7 @@ def settled_configuration(sim, config: RobotConfig, q0: Optional[np.ndarray] = N
     """
     q0 = reference_configuration(config, sim.pin_model) if q0 is None else np.array(q0, dtype=float)
     sim.reset(q0)
-    wc = WalkController(config, sim.urdf_text, **controller_kw)
+    wc = (controller_factory or WalkController)(config, sim.urdf_text, **controller_kw)
     q, v = sim.state()
     _, feet0 = wc.start(q, v, q_posture=q0)
     for _ in range(int(round(probe_duration / sim.timestep))):
@@ -488,6 +489,7 @@ def run_walk(
     stop_on_fall: bool = True,
     sim=None,
     callback: Optional[Callable[[int, "WalkController", Any], None]] = None,
+    controller_factory: Optional[Callable[..., "WalkController"]] = None,
 ) -> WalkResult:
     """Simulate a crawl of ``distance`` metres (or ``steps`` foot steps, rounded up to whole
     gait cycles) straight ahead on flat ground and return the logs and summary.
@@ -504,6 +506,8 @@ def run_walk(
     ``settled_start``: spawn with the feet pressed into the ground by their static
     penetration (see :func:`settled_configuration`) instead of just touching it.
     ``gait_overrides``: extra :class:`~wbid.gait.CrawlParams` fields (e.g. com_margin).
+    ``controller_factory(config, urdf_text, **controller_kw)`` makes the controller (default
+    :class:`WalkController`; e.g. one with compliant contacts, see :mod:`wbid.soft`).
     ``callback(tick, walk_controller, solution)`` is called after every control step (after
     ``sim.step``).
 
@@ -525,11 +529,11 @@ def run_walk(
     sim = _make_sim(config, sim)
     ckw = dict(formulation=formulation, solver=solver, com_level=com_level, gains=gains,
                force_regularization=force_regularization)
-    q0 = settled_configuration(sim, config, **ckw) if settled_start else reference_configuration(config, sim.pin_model)
+    q0 = settled_configuration(sim, config, controller_factory=controller_factory, **ckw) if settled_start else reference_configuration(config, sim.pin_model)
     sim.reset(q0)
     dt = sim.timestep
 
-    wc = WalkController(config, sim.urdf_text, **ckw)
+    wc = (controller_factory or WalkController)(config, sim.urdf_text, **ckw)
     feet_names = wc.feet
     nfeet = len(feet_names)
     q, v = sim.state()

@@ -10,8 +10,12 @@ force) and the foot's height z and vertical velocity ż (kinematics) give one sa
 θ is fitted by recursive least squares with exponential forgetting λ (memory ≈ 1/(1−λ) samples);
 the fit only updates while the foot is loaded (f > ``min_force``) and the sample carries new
 information (the regressor moved by more than ``min_motion`` since the last accepted sample, so
-a foot standing still does not wind the covariance up). Estimates are clamped to
-[``k_min``, ``k_max``] and [0, ``d_max``].
+a foot standing still does not wind the covariance up). At every touchdown
+(:meth:`TerrainEstimator.update` sees a foot enter the stance set) the covariance is inflated by
+``touchdown_inflation`` (the foot may have stepped onto another terrain). Estimates are clamped
+to [``k_min``, ``k_max``] and [0, ``d_max``]. Defaults (λ = 0.995, inflation 100) were chosen on
+a recorded crawl from the rigid floor onto a 10 kN/m patch: within 20 % 0.5 s after entering
+the patch (λ = 0.999 without inflation: 2–4 s, with transient under-estimates down to 1 kN/m).
 
 :class:`FootStiffnessEstimator` is one foot; :class:`TerrainEstimator` holds one per foot and can
 feed the estimates into a :class:`~wbid.soft.controller.SoftWalkController`

@@ -22,7 +22,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Callable, Optional, Sequence
+from typing import Callable, Optional
 
 import numpy as np
 
@@ -417,11 +417,8 @@ def run_soft_walk(contact_model: ContactModel, terrain: Terrain = Terrain.soft()
                   config="hyq", position_task: str = "auto", progress: bool = False,
                   estimator: Optional[TerrainEstimator] = None, estimator_feed: bool = True,
                   **walk_kw):
-    """:func:`wbid.walk.run_walk` on ``terrain`` with the stance contacts of ``contact_model``.
-
-    Uses ``run_walk(controller_factory=...)`` when the walk module has it; otherwise the walk
-    module's ``WalkController`` is replaced by a :class:`SoftWalkController` factory for the
-    duration of the call (run_walk and settled_configuration look the class up at call time).
+    """:func:`wbid.walk.run_walk` on ``terrain`` with the stance contacts of ``contact_model``
+    (a :class:`SoftWalkController` through ``run_walk(controller_factory=...)``).
 
     ``estimator``: updated after every tick from the simulator's normal forces of the feet that
     are in stance (controller contact and simulator contact) and the controller's kinematics;
@@ -429,8 +426,6 @@ def run_soft_walk(contact_model: ContactModel, terrain: Terrain = Terrain.soft()
     logged in ``result.logs["k_est"]`` / ``["d_est"]`` (n, nf) and the simulator's actual contact
     stiffness in ``["k_true"]`` (NaN off contact).
     """
-    import inspect
-
     from .. import walk as walk_mod
 
     config = load_config(config) if isinstance(config, str) else config
@@ -469,12 +464,5 @@ def run_soft_walk(contact_model: ContactModel, terrain: Terrain = Terrain.soft()
                 result.logs[k] = np.asarray(v, float)
         return result
 
-    if "controller_factory" in inspect.signature(walk_mod.run_walk).parameters:
-        return finish(walk_mod.run_walk(config, distance=distance, sim=sim, progress=progress,
-                                        controller_factory=factory, **walk_kw))
-    original = walk_mod.WalkController
-    walk_mod.WalkController = factory
-    try:
-        return finish(walk_mod.run_walk(config, distance=distance, sim=sim, progress=progress, **walk_kw))
-    finally:
-        walk_mod.WalkController = original
+    return finish(walk_mod.run_walk(config, distance=distance, sim=sim, progress=progress,
+                                    controller_factory=factory, **walk_kw))

@@ -16,7 +16,6 @@ The CLI calls :func:`add_soft_arguments` on its ``walk`` sub-parser and runs the
 from __future__ import annotations
 
 import argparse
-from typing import Optional
 
 __all__ = ["add_soft_arguments", "soft_options", "make_terrain", "contact_model_from_args",
            "run_walk_from_args"]
