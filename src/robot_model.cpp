@@ -200,6 +200,5 @@ void RobotModel::check_configuration(RefConstVector q) const {
     throw std::invalid_argument("wbid: the base quaternion q[3:7] is zero");
 }
 void RobotModel::check_velocity(RefConstVector v) const { check_vector("velocity v", v, nv_); }
-void RobotModel::check_torque(RefConstVector tau) const { check_vector("torque tau", tau, na_); }
 
 }  // namespace wbid

@@ -99,16 +99,4 @@ Vector6d RobotState::frame_drift(int frame, Axes axes) const {
       .toVector();
 }
 
-void RobotState::point_jacobian(int frame, const Vector3d& point, Eigen::Ref<MatrixXd> J) const {
-  auto& J6 = impl_->J6;
-  J6.setZero();
-  pinocchio::getFrameJacobian(robot_.pinocchio_model(), impl_->data,
-                              static_cast<pinocchio::FrameIndex>(frame),
-                              pinocchio::LOCAL_WORLD_ALIGNED, J6);
-  // v_p = v_o + ω × r  with r the offset in world axes.
-  const Vector3d r = impl_->data.oMf[frame].rotation() * point;
-  J = J6.topRows<3>();
-  for (int c = 0; c < J6.cols(); ++c) J.col(c) += J6.col(c).tail<3>().cross(r);
-}
-
 }  // namespace wbid

@@ -52,9 +52,6 @@ class Formulation {
   const std::vector<RowBlock>& equality_blocks() const { return eq_blocks_; }
   const std::vector<RowBlock>& inequality_blocks() const { return in_blocks_; }
 
-  /// Weight of the actuated dynamics rows added to the cost of the full formulation: zero on the
-  /// feasible set, it makes the Hessian positive definite in τ (dual active-set solvers need it).
-  void set_dynamics_weight(double weight) { dynamics_weight_ = weight; }
 
  private:
   /// Writes rows (q̈, τ, f blocks) into the QP's variables; `offset` receives the constant
@@ -69,6 +66,8 @@ class Formulation {
   void stack_force_jacobian(const RobotState& state, const ContactSet& contacts);
 
   FormulationType type_;
+  /// Weight of the actuated dynamics rows added to the cost of the full formulation: zero on the
+  /// feasible set, it makes the Hessian positive definite in τ (dual active-set solvers need it).
   double dynamics_weight_ = 1e-3;
   std::vector<LinearRows> task_rows_;  // one per task: sizes stay put from tick to tick
   LinearRows dynamics_rows_;

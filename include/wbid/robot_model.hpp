@@ -75,7 +75,6 @@ class RobotModel {
   /// Throws std::invalid_argument for a wrong size or non-finite entries (and a zero quaternion).
   void check_configuration(RefConstVector q) const;
   void check_velocity(RefConstVector v) const;
-  void check_torque(RefConstVector tau) const;
 
   const pinocchio::Model& pinocchio_model() const { return *model_; }
 

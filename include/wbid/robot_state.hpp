@@ -40,9 +40,6 @@ class RobotState {
   Vector6d frame_velocity(int frame, Axes axes) const;
   /// J̇ q̇ of the frame origin: classical acceleration [linear; angular] at q̈ = 0.
   Vector6d frame_drift(int frame, Axes axes) const;
-  /// Linear Jacobian (3 x nv, world axes) of a point fixed in a frame, at offset `point`
-  /// (frame's LOCAL coordinates) from the frame origin.
-  void point_jacobian(int frame, const Vector3d& point, Eigen::Ref<MatrixXd> J) const;
 
   const Vector3d& com() const { return com_; }
   const Vector3d& com_velocity() const { return vcom_; }
