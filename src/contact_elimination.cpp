@@ -5,14 +5,15 @@ namespace wbid {
 namespace {
 /// Whether an LU's pivots are all significant (|u_min| / |u_max| > 1e-9): a cheap, allocation-free
 /// stand-in for a condition estimate (Eigen's rcond() allocates).
-bool well_conditioned(const Eigen::PartialPivLU<MatrixXd>& lu) {
+template <typename LU>
+bool well_conditioned(const LU& lu) {
   const auto d = lu.matrixLU().diagonal().cwiseAbs();
   return d.minCoeff() > 1e-9 * d.maxCoeff();
 }
 }  // namespace
 
 bool ContactElimination::setup(const RobotModel& robot, const ContactSet& contacts) {
-  if (!robot.floating_base()) return false;
+  if (!robot.floating_base() || robot.base_dofs() != 6) return false;
   const int nv = robot.nv();
   nb_ = robot.base_dofs();
   n_ = nv + contacts.nf();
@@ -22,7 +23,7 @@ bool ContactElimination::setup(const RobotModel& robot, const ContactSet& contac
   int row = nb_;
   for (int i = 0; i < contacts.size(); ++i) {
     const Contact& c = contacts[i];
-    if (c.couples_force() || c.support().size() != c.motion_dim()) return false;
+    if (c.couples_force() || c.support().size() != c.motion_dim() || c.motion_dim() > 6) return false;
     Leg& leg = legs_[i];
     leg.row = row;
     leg.rows = c.motion_dim();
@@ -34,7 +35,7 @@ bool ContactElimination::setup(const RobotModel& robot, const ContactSet& contac
     leg.AL.setZero(leg.rows, leg.rows);
     leg.E.setZero(leg.rows, nb_);
     leg.c.setZero(leg.rows);
-    leg.lu = Eigen::PartialPivLU<MatrixXd>(leg.rows);
+    leg.lu = Eigen::PartialPivLU<LegMatrix>(leg.rows);
     row += leg.rows;
   }
   const int n_basic = row;  // = number of equalities
@@ -51,8 +52,6 @@ bool ContactElimination::setup(const RobotModel& robot, const ContactSet& contac
   basic_index_.setConstant(n_, -1);
   for (int k = 0; k < nz_; ++k) z_index_[free_[k]] = k;
   for (int k = 0; k < n_basic; ++k) basic_index_[basic_[k]] = k;
-  base_lu_ = Eigen::PartialPivLU<MatrixXd>(nb_);
-  Mt_.setZero(nb_, nb_);
   A0N_.setZero(nb_, nz_);
   Zb_.setZero(nb_, nz_);
   X_.setZero(n_basic, nz_);

@@ -17,6 +17,24 @@ void reserve(MatrixXd& m, int rows, int cols) {
 void reserve(VectorXd& v, int rows) {
   if (v.size() < rows) v.resize(rows);
 }
+
+/// Lower triangle of H += w AᵀA and g += w Aᵀ c. For the small QPs here a plain loop over column
+/// dot products beats Eigen's blocked rank update, whose per-call overhead dominates.
+void add_gram(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const VectorXd>& c, double w,
+              QpProblem& qp) {
+  const Eigen::Index n = A.cols();
+  if (n > 48) {
+    qp.H.selfadjointView<Eigen::Lower>().rankUpdate(A.transpose(), w);
+    qp.g.noalias() += w * A.transpose() * c;
+    return;
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const auto aj = A.col(j);
+    if (aj.isZero(0.0)) continue;  // a column this task does not touch
+    qp.g[j] += w * aj.dot(c);
+    for (Eigen::Index i = j; i < n; ++i) qp.H(i, j) += w * A.col(i).dot(aj);
+  }
+}
 }  // namespace
 
 std::string RowBlock::name() const {
@@ -112,10 +130,7 @@ void Formulation::add_cost(const LinearRows& rows, double weight, const RobotSta
       offset_[k] = elim_->yB0()[b] - rows.lower[i];
       ++k;
     }
-    if (k > 0) {
-      qp.H.selfadjointView<Eigen::Lower>().rankUpdate(mapped_.topRows(k).transpose(), 2.0 * weight);
-      qp.g.noalias() += 2.0 * weight * mapped_.topRows(k).transpose() * offset_.head(k);
-    }
+    if (k > 0) add_gram(mapped_.topRows(k), offset_.head(k), 2.0 * weight, qp);
     return;
   }
   reserve(mapped_, r, n);
@@ -125,8 +140,7 @@ void Formulation::add_cost(const LinearRows& rows, double weight, const RobotSta
   map_rows_to_qp(rows, state, contacts, A, c);
   // weight ‖A y + c − b‖² = yᵀ (w AᵀA) y + 2 w (c − b)ᵀ A y + const, halved for ½ yᵀ H y + gᵀ y.
   c -= rows.b();
-  qp.H.selfadjointView<Eigen::Lower>().rankUpdate(A.transpose(), 2.0 * weight);
-  qp.g.noalias() += 2.0 * weight * A.transpose() * c;
+  add_gram(A, c, 2.0 * weight, qp);
 }
 
 bool Formulation::build(const RobotState& state, const ContactSet& contacts,

@@ -38,18 +38,22 @@ class ContactElimination {
   void expand(const VectorXd& z, VectorXd& y) const;
 
  private:
+  // A leg's blocks have at most 6 rows (a sole): sized at run time, stored on the stack.
+  using LegMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+  using LegVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
   struct Leg {
     int row = 0, rows = 0;
     Eigen::VectorXi dofs;
-    MatrixXd AL, E;  // rows x rows, rows x 6
-    VectorXd c;
-    Eigen::PartialPivLU<MatrixXd> lu;
+    LegMatrix AL, E;  // rows x rows, rows x 6
+    LegVector c;
+    Eigen::PartialPivLU<LegMatrix> lu;
   };
   int n_ = 0, nb_ = 0, nz_ = 0;
   std::vector<Leg> legs_;
   Eigen::VectorXi basic_, free_, z_index_, basic_index_;  // basic_ / free_: indices in y
-  Eigen::PartialPivLU<MatrixXd> base_lu_;
-  MatrixXd Mt_, A0N_, Zb_, X_, RB_;
+  Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> base_lu_;
+  Eigen::Matrix<double, 6, 6> Mt_;
+  MatrixXd A0N_, Zb_, X_, RB_;
   VectorXd bt_, qb0_, yB0_;
 };
 
