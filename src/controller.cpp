@@ -10,8 +10,10 @@ namespace wbid {
 struct Controller::Workspace {
   Workspace(FormulationType type, const std::string& solver_name)
       : formulation(type), solver(make_solver(solver_name)) {}
-  // The shape this workspace serves.
-  int nf = -1, motion_rows = -1, contact_rows = -1;
+  // The problem this workspace serves: the active contacts (in order), their inequality rows,
+  // the enabled constraints.
+  std::vector<const Contact*> contacts;
+  int nf = -1, contact_rows = -1;
   unsigned constraints_mask = 0;
   Formulation formulation;
   std::unique_ptr<QpSolver> solver;
@@ -85,14 +87,18 @@ Controller::Workspace& Controller::workspace() {
   for (int i = 0; i < contacts_.size(); ++i) contact_rows += contacts_[i].inequality_rows();
   unsigned mask = 0;
   for (size_t i = 0; i < constraints_.size() && i < 32; ++i) mask |= unsigned(constraints_[i]->enabled()) << i;
+  auto same_contacts = [&](const Workspace& ws) {
+    if (static_cast<int>(ws.contacts.size()) != contacts_.size() || ws.nf != contacts_.nf()) return false;
+    for (int i = 0; i < contacts_.size(); ++i)
+      if (ws.contacts[i] != &contacts_[i]) return false;
+    return true;
+  };
   for (auto& ws : workspaces_)
-    if (ws->nf == contacts_.nf() && ws->motion_rows == contacts_.motion_rows() &&
-        ws->contact_rows == contact_rows && ws->constraints_mask == mask)
-      return *ws;
+    if (same_contacts(*ws) && ws->contact_rows == contact_rows && ws->constraints_mask == mask) return *ws;
   workspaces_.push_back(std::make_unique<Workspace>(settings_.formulation, settings_.solver));
   Workspace& ws = *workspaces_.back();
+  for (int i = 0; i < contacts_.size(); ++i) ws.contacts.push_back(&contacts_[i]);
   ws.nf = contacts_.nf();
-  ws.motion_rows = contacts_.motion_rows();
   ws.contact_rows = contact_rows;
   ws.constraints_mask = mask;
   ws.eliminate = settings_.eliminate_contacts && settings_.formulation == FormulationType::Reduced &&

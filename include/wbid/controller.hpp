@@ -105,8 +105,8 @@ class Controller {
   std::vector<ActiveConstraint> active_constraints() const;
 
  private:
-  /// Everything whose size depends on the problem's shape (active contacts, enabled
-  /// constraints). One workspace per shape, made on first use: a contact switch to a shape
+  /// Everything that depends on the set of active contacts and enabled constraints (sizes, the
+  /// leg structure). One workspace per such set, made on first use: a contact switch to a set
   /// seen before allocates nothing.
   struct Workspace;
   Workspace& workspace();

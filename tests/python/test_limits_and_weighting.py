@@ -112,3 +112,23 @@ def test_contacts_can_be_added_and_removed():
         ctrl.add_contact(wbid.PointContact(robot, "rh_foot"))
     with pytest.raises(ValueError):
         ctrl.remove_contact("nope")
+
+
+def test_leg_elimination_follows_contact_switches():
+    """Contacts re-added in another order: the QP is still the eliminated one (12 free variables
+    for HyQ), with the solution of the QP that keeps the equalities."""
+    out = {}
+    for eliminate in (True, False):
+        robot, ctrl, q, com = hyq_standing(eliminate_contacts=eliminate)
+        for foot in ("lf_foot", "rh_foot"):  # lift-off and touchdown of two legs
+            contact = ctrl.contact(foot)
+            ctrl.remove_contact(foot)
+            assert ctrl.step(q, np.zeros(robot.nv)).ok
+            ctrl.add_contact(contact)
+        sol = ctrl.step(q, np.zeros(robot.nv))
+        assert sol.ok, sol.message
+        assert ctrl.contact_names == ["lh_foot", "rf_foot", "lf_foot", "rh_foot"]
+        out[eliminate] = sol.tau, ctrl.qp.g.size, ctrl.qp.b.size
+    assert out[True][1:] == (12, 0)
+    assert out[False][1:] == (30, 18)
+    np.testing.assert_allclose(out[True][0], out[False][0], atol=1e-8 * np.abs(out[False][0]).max())
