@@ -73,11 +73,14 @@ void Contact::compute(const RobotState& state) {
   const Vector6d velocity = state.frame_velocity(frame_, Axes::World);
   const Vector6d drift = state.frame_drift(frame_, Axes::World);
   J_ = Jtmp_.topRows(motion_dim_);
-  Vector6d error;
-  error.head<3>() = p_ref_ - p;
-  error.tail<3>() = Eigen::AngleAxisd(R_ref_ * R.transpose()).angle() *
-                    Eigen::AngleAxisd(R_ref_ * R.transpose()).axis();
-  rhs_ = -drift.head(motion_dim_) + kp_ * error.head(motion_dim_) - kd_ * velocity.head(motion_dim_);
+  rhs_ = -drift.head(motion_dim_);
+  if (kp_ > 0 || kd_ > 0) {  // drift correction
+    Vector6d error;
+    error.head<3>() = p_ref_ - p;
+    const Eigen::AngleAxisd rotation_error(R_ref_ * R.transpose());
+    error.tail<3>() = rotation_error.angle() * rotation_error.axis();
+    rhs_ += kp_ * error.head(motion_dim_) - kd_ * velocity.head(motion_dim_);
+  }
 
   // Force rows: the Jacobians of the points, and their map to the net force / wrench.
   for (int k = 0; k < num_points(); ++k) {
