@@ -6,7 +6,6 @@
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
-#include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/model.hpp>
@@ -14,9 +13,8 @@
 namespace wbid {
 
 struct RobotState::Impl {
-  explicit Impl(const pinocchio::Model& model) : data(model), zero(VectorXd::Zero(model.nv)) {}
+  explicit Impl(const pinocchio::Model& model) : data(model) {}
   pinocchio::Data data;
-  VectorXd zero;
   mutable Matrix6Xd J6;  // scratch for frame Jacobians
 };
 
@@ -59,8 +57,13 @@ void RobotState::update(RefConstVector q, RefConstVector v) {
   M_.triangularView<Eigen::StrictlyLower>() = M_.transpose().triangularView<Eigen::StrictlyLower>();
   Jcom_ = data.Ag.topRows<3>() / robot_.mass();
   h_ = pinocchio::nonLinearEffects(model, data, q_, v_);
-  // One kinematics pass at q̈ = 0: placements, velocities and the drift accelerations J̇ q̇.
-  pinocchio::forwardKinematics(model, data, q_, v_, impl_->zero);
+  // nle's forward pass left the joint velocities and a_gf, the accelerations at q̈ = 0 plus the
+  // uniform field −g (a_gf[0]) seen from each joint: removing the latter gives the drifts J̇ q̇
+  // without a separate kinematics pass (crba gave the placements oMi).
+  const pinocchio::Motion a0 = data.a_gf[0];
+  data.a[0].setZero();
+  for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i)
+    data.a[i] = data.a_gf[i] - data.oMi[i].actInv(a0);
   pinocchio::updateFramePlacements(model, data);
   // CoM, its velocity and its drift J̇_com q̇ from that pass.
   pinocchio::centerOfMass(model, data, pinocchio::ACCELERATION, false);

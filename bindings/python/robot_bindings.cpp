@@ -46,6 +46,7 @@ void bind_robot(nb::module_& m) {
       .def_prop_ro("h", &RobotState::h, "Nonlinear effects C(q, v) v + g(q).")
       .def_prop_ro("com", &RobotState::com)
       .def_prop_ro("com_velocity", &RobotState::com_velocity)
+      .def_prop_ro("com_drift", &RobotState::com_drift, "CoM acceleration at qdd = 0 (Jdot_com qd).")
       .def_prop_ro("com_jacobian", [](const RobotState& s) { return MatrixXd(s.com_jacobian()); })
       .def("frame_position", &RobotState::frame_position, "frame"_a)
       .def("frame_rotation", &RobotState::frame_rotation, "frame"_a)
