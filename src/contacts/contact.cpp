@@ -35,6 +35,8 @@ Contact::Contact(const RobotModel& robot, std::string name, const std::string& f
 void Contact::set_friction_cone(const FrictionCone& cone) {
   cone.validate();
   cone_ = cone;
+  facets_.setZero(cone_.facets, 3);
+  facets_normal_.setZero();  // recompute the facets at the next compute
 }
 
 void Contact::set_friction_coefficient(double mu) {
@@ -67,6 +69,10 @@ void Contact::compute(const RobotState& state) {
   const Matrix3d R = state.frame_rotation(frame_);
   if (!has_reference_) set_reference(p, R);
   normal_ = current_normal(state);
+  if (normal_ != facets_normal_) {  // cos/sin and the tangent basis only when the normal moves
+    cone_.facet_rows(normal_, facets_);
+    facets_normal_ = normal_;
+  }
 
   // Motion rows: [linear; angular] at the frame origin, world axes.
   state.frame_jacobian(frame_, Axes::World, Jtmp_);
@@ -102,7 +108,7 @@ void Contact::inequalities(Eigen::Ref<MatrixXd> A, Eigen::Ref<VectorXd> lower,
   const int k = cone_.facets, np = num_points();
   A.setZero();
   for (int i = 0; i < np; ++i) {
-    cone_.facet_rows(normal_, A.block(k * i, 3 * i, k, 3));
+    A.block(k * i, 3 * i, k, 3) = facets_;
     lower.segment(k * i, k).setConstant(-kInfinity);
     upper.segment(k * i, k).setZero();
     A.block(k * np, 3 * i, 1, 3) = normal_.transpose();  // total normal force

@@ -85,6 +85,8 @@ class Contact {
   Matrix3d R_ref_ = Matrix3d::Identity();
   Vector3d normal_ = Vector3d::UnitZ();
   MatrixXd J_, Jf_, G_, Jtmp_, F_;
+  MatrixXd facets_;  // k x 3 pyramid rows for normal_, recomputed when the normal or cone changes
+  Vector3d facets_normal_ = Vector3d::Zero();
   VectorXd rhs_;
   bool couples_force_ = false;
   Eigen::VectorXi support_;
