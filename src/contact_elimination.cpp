@@ -91,7 +91,7 @@ bool ContactElimination::factor(const MatrixXd& A, const VectorXd& b) {
   yB0_.head(nb_) = qb0_;
   int r = nb_;
   for (const Leg& leg : legs_) {
-    X_.middleRows(r, leg.rows).noalias() = -leg.E * Zb_;
+    X_.middleRows(r, leg.rows).noalias() = -leg.E.lazyProduct(Zb_);  // inner dimension 6
     yB0_.segment(r, leg.rows) = leg.c;
     yB0_.segment(r, leg.rows).noalias() -= leg.E * qb0_;
     r += leg.rows;

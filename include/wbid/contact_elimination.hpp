@@ -40,11 +40,13 @@ class ContactElimination {
  private:
   // A leg's blocks have at most 6 rows (a sole): sized at run time, stored on the stack.
   using LegMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+  using LegMatrix6 = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, 6, 6>;
   using LegVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
   struct Leg {
     int row = 0, rows = 0;
     Eigen::VectorXi dofs;
-    LegMatrix AL, E;  // rows x rows, rows x 6
+    LegMatrix AL;  // rows x rows
+    LegMatrix6 E;  // rows x 6
     LegVector c;
     Eigen::PartialPivLU<LegMatrix> lu;
   };
@@ -53,7 +55,8 @@ class ContactElimination {
   Eigen::VectorXi basic_, free_, z_index_, basic_index_;  // basic_ / free_: indices in y
   Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> base_lu_;
   Eigen::Matrix<double, 6, 6> Mt_;
-  MatrixXd A0N_, Zb_, X_, RB_;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> A0N_, Zb_;  // base rows: 6 x nz
+  MatrixXd X_, RB_;
   VectorXd bt_, qb0_, yB0_;
 };
 
