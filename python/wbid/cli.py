@@ -42,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--com-shift-duration", type=float, default=None, help="s")
     w.add_argument("--com-margin", type=float, default=None,
                    help="CoM distance to the support triangle edges (m)")
+    w.add_argument("--yaw-rate", type=float, default=None, help="turning rate (rad/s), 0 = straight")
     w.add_argument("--plot", default=None, help="write the walk figure to this PNG")
     w.add_argument("--video", default=None, help="record an MP4 (GIF if ffmpeg is missing)")
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -80,7 +81,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             step_length=args.step_length,
             step_height=args.step_height,
             swing_duration=args.swing_duration,
-            gait_overrides={"com_shift_duration": args.com_shift_duration, "com_margin": args.com_margin},
+            gait_overrides={"com_shift_duration": args.com_shift_duration, "com_margin": args.com_margin,
+                            "yaw_rate": args.yaw_rate},
         )
         print(result.format_summary())
         if args.plot:

@@ -137,3 +137,23 @@ def test_cli_walk_smoke(capsys, tmp_path):
     out = capsys.readouterr().out
     assert "solo12 walk" in out and "com_err_xy_rms" in out
     assert png.exists()
+
+
+def test_walk_hyq_turning():
+    """Turning crawl (a plus of the walk issue): the base yaw follows the planned heading."""
+    from wbid.sim import MujocoSim
+    from wbid.sim.conversions import quat_xyzw_to_matrix
+
+    sim = MujocoSim("hyq")
+    yaw_rate = 0.1
+    result = run_walk("hyq", distance=0.3, gait_overrides={"yaw_rate": yaw_rate}, progress=False, sim=sim)
+    s = result.summary
+    assert not s["fell"], s["fall_reason"]
+    assert s["qp_failures"] == 0
+    assert s["com_err_xy_rms"] < CRITERIA["com_rms"]
+    q, _ = sim.state()
+    R = quat_xyzw_to_matrix(q[3:7])
+    yaw = np.arctan2(R[1, 0], R[0, 0])
+    planned = yaw_rate * result.params.n_cycles * result.params.cycle_duration(4)
+    assert planned > 0.2
+    assert yaw == pytest.approx(planned, rel=0.2)
