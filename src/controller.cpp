@@ -161,7 +161,7 @@ const Solution& Controller::step(RefConstVector q, RefConstVector v) {
   const auto t0 = Clock::now();
   update(q, v);
   const double t_update = micros(t0, Clock::now());
-  Solution& sol = const_cast<Solution&>(solve());
+  Solution& sol = solve_qp();
   sol.timings.update = t_update;
   sol.timings.total = micros(t0, Clock::now());
   return sol;
@@ -175,7 +175,7 @@ void Controller::update(RefConstVector q, RefConstVector v) {
   updated_ = true;
 }
 
-const Solution& Controller::fail(Workspace& ws, SolveStatus status, const std::string& message) {
+Solution& Controller::fail(Workspace& ws, SolveStatus status, const std::string& message) {
   Solution& sol = ws.solution;
   sol.status = status;
   sol.message = message;
@@ -186,7 +186,9 @@ const Solution& Controller::fail(Workspace& ws, SolveStatus status, const std::s
   return sol;
 }
 
-const Solution& Controller::solve() {
+const Solution& Controller::solve() { return solve_qp(); }
+
+Solution& Controller::solve_qp() {
   if (!updated_) throw std::logic_error("wbid: call update(q, v) (or step) before solve()");
   const auto t0 = Clock::now();
   for (int i = 0; i < contacts_.size(); ++i) contacts_[i].compute(state_);

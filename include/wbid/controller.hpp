@@ -110,7 +110,8 @@ class Controller {
   /// seen before allocates nothing.
   struct Workspace;
   Workspace& workspace();
-  const Solution& fail(Workspace& ws, SolveStatus status, const std::string& message);
+  Solution& fail(Workspace& ws, SolveStatus status, const std::string& message);
+  Solution& solve_qp();
 
   RobotModel robot_;
   ControllerSettings settings_;
