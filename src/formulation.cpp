@@ -168,8 +168,6 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
   // Equalities in y: dynamics, then contacts.
   eq_A_.setZero(n_eq, n);
   eq_b_.resize(n_eq);
-  eq_blocks_.clear();
-  eq_blocks_.push_back({"dynamics", 0, n_dyn, nullptr, nullptr});
   // M q̈ − Sᵀ τ − J_fᵀ f = −h, all rows (full) or the base rows (reduced).
   eq_A_.block(0, 0, n_dyn, nv) = state.M().topRows(n_dyn);
   if (nf > 0) eq_A_.block(0, f0, n_dyn, nf) = -Jf_.leftCols(n_dyn).transpose();
@@ -178,7 +176,6 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
   int row = n_dyn;
   for (int i = 0; i < contacts.size(); ++i) {
     const Contact& c = contacts[i];
-    eq_blocks_.push_back({"contact", row, c.motion_dim(), nullptr, &c});
     eq_A_.block(row, 0, c.motion_dim(), nv) = c.motion_jacobian();
     if (c.couples_force())
       eq_A_.block(row, f0 + contacts.offset(i), c.motion_dim(), c.force_dim()) = c.motion_force_matrix();

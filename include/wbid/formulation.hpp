@@ -21,11 +21,11 @@ enum class FormulationType { Full, Reduced };
 
 /// A range of rows of the QP and where they come from, for reports (no strings: no allocation).
 struct RowBlock {
-  const char* kind = "";  // "dynamics", "contact", "constraint" or "friction"
+  const char* kind = "";  // "constraint" or "friction"
   int start = 0, size = 0;
   const Constraint* constraint = nullptr;
   const Contact* contact = nullptr;
-  /// "dynamics", "contact:<name>", "friction:<name>" or the constraint's name.
+  /// The constraint's name, or "friction:<contact name>".
   std::string name() const;
 };
 
@@ -49,7 +49,6 @@ class Formulation {
                VectorXd& qdd, VectorXd& tau, VectorXd& f) const;
 
   int num_variables(const RobotModel& robot, int nf) const;
-  const std::vector<RowBlock>& equality_blocks() const { return eq_blocks_; }
   const std::vector<RowBlock>& inequality_blocks() const { return in_blocks_; }
 
 
@@ -75,7 +74,7 @@ class Formulation {
   VectorXd offset_, eq_b_;
   ContactElimination* elim_ = nullptr;  // during a build in z
   std::vector<LinearRows> constraint_rows_;
-  std::vector<RowBlock> eq_blocks_, in_blocks_;
+  std::vector<RowBlock> in_blocks_;
 };
 
 }  // namespace wbid

@@ -21,9 +21,6 @@ struct LinearRows {
   Eigen::VectorXi selection;
 
   int rows() const { return static_cast<int>(lower.size()); }
-  bool has_qdd() const { return A_qdd.cols() > 0 || selection_block == Selection::Qdd; }
-  bool has_tau() const { return A_tau.cols() > 0 || selection_block == Selection::Tau; }
-  bool has_f() const { return A_f.cols() > 0 || selection_block == Selection::F; }
   /// Target of a cost row (lower == upper).
   const VectorXd& b() const { return lower; }
 

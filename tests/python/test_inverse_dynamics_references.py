@@ -12,6 +12,13 @@ from wbid_helpers import (
 FORMULATIONS = ["full", "reduced"]
 
 
+def _ur5_controller(formulation):
+    """UR5 with no regularisation and no limits: the tasks alone define the solution."""
+    robot = wbid.load_robot("ur5")
+    ctrl = wbid.Controller(robot, settings(formulation, acc_reg=0.0, force_reg=0.0, torque_limits=False))
+    return robot, pin_model("ur5"), ctrl
+
+
 def _arm_state(robot, rng):
     q = 0.8 * rng.uniform(-1, 1, robot.nq)
     v = 0.5 * rng.uniform(-1, 1, robot.nv)
@@ -21,9 +28,7 @@ def _arm_state(robot, rng):
 @pytest.mark.parametrize("formulation", FORMULATIONS)
 def test_joint_space_id_is_computed_torque(formulation):
     """UR5, posture task only: tau = M qdd_ref + h (computed-torque control)."""
-    robot = wbid.load_robot("ur5")
-    model = pin_model("ur5")
-    ctrl = wbid.Controller(robot, settings(formulation, acc_reg=0.0, force_reg=0.0, torque_limits=False))
+    robot, model, ctrl = _ur5_controller(formulation)
     kp, kd = 50.0, 10.0
     posture = wbid.PostureTask(robot, kp=kp, kd=kd)
     ctrl.add_task(posture)
@@ -40,16 +45,10 @@ def test_joint_space_id_is_computed_torque(formulation):
         np.testing.assert_allclose(sol.tau, tau_ref, atol=1e-9 * (1 + np.abs(tau_ref).max()))
 
 
-def _log3(R):
-    return pin.log3(R)
-
-
 @pytest.mark.parametrize("formulation", FORMULATIONS)
 def test_task_space_id_is_operational_space_law(formulation):
     """UR5 (6 DoF), end-effector pose task: tau = J^T (Lambda xdd_ref + mu)."""
-    robot = wbid.load_robot("ur5")
-    model = pin_model("ur5")
-    ctrl = wbid.Controller(robot, settings(formulation, acc_reg=0.0, force_reg=0.0, torque_limits=False))
+    robot, model, ctrl = _ur5_controller(formulation)
     kp, kd = 100.0, 20.0
     task = wbid.FrameTask(robot, "tool0", kp=kp, kd=kd)
     ctrl.add_task(task)
@@ -69,7 +68,7 @@ def test_task_space_id_is_operational_space_law(formulation):
         task.set_reference(p_des, R_des, v_des, a_des)
         sol = ctrl.step(q, v)
         assert sol.ok, sol.message
-        e = np.concatenate([p_des - oMf.translation, _log3(R_des @ oMf.rotation.T)])
+        e = np.concatenate([p_des - oMf.translation, pin.log3(R_des @ oMf.rotation.T)])
         xd = J @ v
         xdd_ref = a_des + kp * e + kd * (v_des - xd)
         Minv = np.linalg.inv(M)
