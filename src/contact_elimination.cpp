@@ -69,10 +69,18 @@ bool ContactElimination::factor(const MatrixXd& A, const VectorXd& b) {
   for (Leg& leg : legs_) {
     for (int a = 0; a < leg.rows; ++a)
       for (int k = 0; k < leg.rows; ++k) leg.AL(a, k) = A(leg.row + a, leg.dofs[k]);
-    leg.lu.compute(leg.AL);
-    if (!well_conditioned(leg.lu)) return false;
-    leg.E.noalias() = leg.lu.solve(A.block(leg.row, 0, leg.rows, nb_));
-    leg.c.noalias() = leg.lu.solve(b.segment(leg.row, leg.rows));
+    if (leg.rows == 3) {  // a point foot: fixed-size inverse (general triangular solves cost more)
+      const Eigen::PartialPivLU<Eigen::Matrix3d> lu(leg.AL);
+      if (!well_conditioned(lu)) return false;
+      const Eigen::Matrix3d inv = lu.inverse();
+      leg.E.noalias() = inv * A.block<3, 6>(leg.row, 0);
+      leg.c.noalias() = inv * b.segment<3>(leg.row);
+    } else {
+      leg.lu.compute(leg.AL);
+      if (!well_conditioned(leg.lu)) return false;
+      leg.E.noalias() = leg.lu.solve(A.block(leg.row, 0, leg.rows, nb_));
+      leg.c.noalias() = leg.lu.solve(b.segment(leg.row, leg.rows));
+    }
     // Base rows: M̃ = A_0b − Σ A_0L E, b̃ = b_0 − Σ A_0L c.
     for (int k = 0; k < leg.rows; ++k) {
       const auto a0 = A.col(leg.dofs[k]).head(nb_);
@@ -83,9 +91,9 @@ bool ContactElimination::factor(const MatrixXd& A, const VectorXd& b) {
   base_lu_.compute(Mt_);
   if (!well_conditioned(base_lu_)) return false;
   for (int k = 0; k < nz_; ++k) A0N_.col(k) = A.col(free_[k]).head(nb_);
-  qb0_.noalias() = base_lu_.solve(bt_);
-  Zb_.noalias() = base_lu_.solve(A0N_);
-  Zb_ *= -1.0;
+  const Eigen::Matrix<double, 6, 6> Mt_inv = base_lu_.inverse();
+  qb0_.noalias() = Mt_inv * bt_;
+  Zb_.noalias() = -Mt_inv.lazyProduct(A0N_);
   // y_B = y_B0 + X z.
   X_.topRows(nb_) = Zb_;
   yB0_.head(nb_) = qb0_;

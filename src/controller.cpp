@@ -82,11 +82,9 @@ void Controller::set_solver(const std::string& name) {
   solution_ = &no_solution_;
 }
 
-Controller::Workspace& Controller::workspace() {
+Controller::Workspace* Controller::find_workspace(unsigned mask) {
   int contact_rows = 0;
   for (int i = 0; i < contacts_.size(); ++i) contact_rows += contacts_[i].inequality_rows();
-  unsigned mask = 0;
-  for (size_t i = 0; i < constraints_.size() && i < 32; ++i) mask |= unsigned(constraints_[i]->enabled()) << i;
   auto same_contacts = [&](const Workspace& ws) {
     if (static_cast<int>(ws.contacts.size()) != contacts_.size() || ws.nf != contacts_.nf()) return false;
     for (int i = 0; i < contacts_.size(); ++i)
@@ -94,7 +92,14 @@ Controller::Workspace& Controller::workspace() {
     return true;
   };
   for (auto& ws : workspaces_)
-    if (same_contacts(*ws) && ws->contact_rows == contact_rows && ws->constraints_mask == mask) return *ws;
+    if (same_contacts(*ws) && ws->contact_rows == contact_rows && ws->constraints_mask == mask) return ws.get();
+  return nullptr;
+}
+
+Controller::Workspace& Controller::workspace(unsigned mask) {
+  if (Workspace* ws = find_workspace(mask)) return *ws;
+  int contact_rows = 0;
+  for (int i = 0; i < contacts_.size(); ++i) contact_rows += contacts_[i].inequality_rows();
   workspaces_.push_back(std::make_unique<Workspace>(settings_.formulation, settings_.solver));
   Workspace& ws = *workspaces_.back();
   for (int i = 0; i < contacts_.size(); ++i) ws.contacts.push_back(&contacts_[i]);
@@ -192,20 +197,56 @@ Solution& Controller::solve_qp() {
   if (!updated_) throw std::logic_error("wbid: call update(q, v) (or step) before solve()");
   const auto t0 = Clock::now();
   for (int i = 0; i < contacts_.size(); ++i) contacts_[i].compute(state_);
-  Workspace& ws = workspace();
+  unsigned mask = 0;
+  for (size_t i = 0; i < constraints_.size() && i < 32; ++i) mask |= unsigned(constraints_[i]->enabled()) << i;
+  Solution* sol = nullptr;
+  Timings before;  // of this tick's work outside the returned solve
+  if (settings_.screen_constraints && mask != 0) {
+    if (screened_rows_.size() < constraints_.size()) screened_rows_.resize(constraints_.size());
+    for (size_t i = 0; i < constraints_.size(); ++i)
+      if (constraints_[i]->enabled()) constraints_[i]->compute(state_, contacts_, screened_rows_[i]);
+    // On the first tick of a set of contacts both problems are built, so that a limit that
+    // binds later allocates nothing.
+    const bool warm = find_workspace(0) && find_workspace(mask);
+    before.build = micros(t0, Clock::now());
+    sol = &solve_in(workspace(0), no_constraints_);
+    if (!warm || !sol->ok() || !satisfies_constraints(*sol)) {
+      before.build += sol->timings.build;
+      before.solve = sol->timings.solve;
+      sol = nullptr;
+    }
+  } else {
+    before.build = micros(t0, Clock::now());
+  }
+  if (!sol) sol = &solve_in(workspace(mask), constraints_);  // a limit binds (or no screening)
+  sol->timings.build += before.build;
+  sol->timings.solve += before.solve;
+  sol->timings.update = update_time_;
+  if (sol->ok())
+    for (int i = 0; i < contacts_.size(); ++i) contacts_[i].advance(sol->qdd);
+  return *sol;
+}
+
+bool Controller::satisfies_constraints(const Solution& sol) const {
+  for (size_t i = 0; i < constraints_.size(); ++i)
+    if (constraints_[i]->enabled() && screened_rows_[i].max_violation(sol.qdd, sol.tau, sol.f) > 1e-9)
+      return false;
+  return true;
+}
+
+Solution& Controller::solve_in(Workspace& ws, const std::vector<std::shared_ptr<Constraint>>& constraints) {
+  const auto t0 = Clock::now();
   current_ = &ws;
   solution_ = &ws.solution;
   Solution& sol = ws.solution;
   QpProblem& qp = ws.qp;
   const bool in_z =
-      ws.formulation.build(state_, contacts_, tasks_, constraints_, qp, ws.eliminate ? &ws.elimination : nullptr);
+      ws.formulation.build(state_, contacts_, tasks_, constraints, qp, ws.eliminate ? &ws.elimination : nullptr);
   const auto t1 = Clock::now();
   sol.timings = {};
-  sol.timings.update = update_time_;
   sol.timings.build = micros(t0, t1);
   sol.iterations = 0;
   sol.objective = 0;
-
   if (joint_limits_->enabled() && joint_limits_->conflicting_joint() >= 0) {
     const int j = joint_limits_->conflicting_joint();
     return fail(ws, SolveStatus::Infeasible,
@@ -265,7 +306,6 @@ Solution& Controller::solve_qp() {
                     ", inequality " + std::to_string(in_err) + ")");
   ws.formulation.recover(result.y, state_, contacts_, sol.qdd, sol.tau, sol.f);
   if (!sol.tau.allFinite()) return fail(ws, SolveStatus::NumericalError, "non-finite torques");
-  for (int i = 0; i < contacts_.size(); ++i) contacts_[i].advance(sol.qdd);
   sol.status = SolveStatus::Solved;
   sol.message.clear();
   return sol;

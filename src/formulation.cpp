@@ -1,5 +1,7 @@
 #include "wbid/formulation.hpp"
 
+#include <cmath>
+
 #include "wbid/robot_state.hpp"
 
 namespace wbid {
@@ -102,6 +104,22 @@ void Formulation::map_rows_to_qp(const LinearRows& rows, const RobotState& state
   elim_->to_reduced(Ay, out, offset);
 }
 
+void Formulation::add_basic_unit_costs(QpProblem& qp) {
+  // Σ_b W_b (x_b z)² + 2 L_b x_b z (+ const): one Gram of the rows √W_b x_b, not one per task.
+  const int n = qp.n();
+  reserve(mapped_, static_cast<int>(basic_weight_.size()), n);
+  reserve(offset_, static_cast<int>(basic_weight_.size()));
+  int k = 0;
+  for (int b = 0; b < basic_weight_.size(); ++b) {
+    if (basic_weight_[b] == 0.0) continue;
+    const double s = std::sqrt(basic_weight_[b]);
+    mapped_.row(k) = s * elim_->X().row(b);
+    offset_[k] = basic_linear_[b] / s;
+    ++k;
+  }
+  if (k > 0) add_gram(mapped_.topRows(k), offset_.head(k), 1.0, qp);
+}
+
 void Formulation::add_cost(const LinearRows& rows, double weight, const RobotState& state,
                            const ContactSet& contacts, QpProblem& qp) {
   const int r = rows.rows(), n = qp.n();
@@ -113,9 +131,6 @@ void Formulation::add_cost(const LinearRows& rows, double weight, const RobotSta
     const int col0 = rows.selection_block == LinearRows::Selection::F ? force_offset(type_, state.robot())
                      : tau_rows                                        ? state.robot().nv()
                                                                        : 0;
-    reserve(mapped_, r, n);
-    reserve(offset_, r);
-    int k = 0;
     for (int i = 0; i < r; ++i) {
       if (rows.selection[i] < 0) continue;
       const int j = col0 + rows.selection[i];
@@ -125,12 +140,11 @@ void Formulation::add_cost(const LinearRows& rows, double weight, const RobotSta
         qp.g[zc] -= 2.0 * weight * rows.lower[i];
         continue;
       }
+      // A basic variable y_j = y0 + x z: summed over the tasks, added by add_basic_unit_costs.
       const int b = elim_->basic_index(j);
-      mapped_.row(k) = elim_->X().row(b);
-      offset_[k] = elim_->yB0()[b] - rows.lower[i];
-      ++k;
+      basic_weight_[b] += 2.0 * weight;
+      basic_linear_[b] += 2.0 * weight * (elim_->yB0()[b] - rows.lower[i]);
     }
-    if (k > 0) add_gram(mapped_.topRows(k), offset_.head(k), 2.0 * weight, qp);
     return;
   }
   reserve(mapped_, r, n);
@@ -192,6 +206,10 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
   }
 
   // Costs.
+  if (elim_) {
+    basic_weight_.setZero(elim_->X().rows());
+    basic_linear_.setZero(elim_->X().rows());
+  }
   if (task_rows_.size() < tasks.size()) task_rows_.resize(tasks.size());
   for (size_t i = 0; i < tasks.size(); ++i) {
     if (tasks[i]->weight() == 0.0) continue;
@@ -208,6 +226,7 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
     rows.upper = rows.lower;
     add_cost(rows, dynamics_weight_, state, contacts, qp);
   }
+  if (elim_) add_basic_unit_costs(qp);
   qp.H.triangularView<Eigen::StrictlyUpper>() = qp.H.transpose();
 
   // Inequalities: constraints, then friction cones.

@@ -59,6 +59,10 @@ void bind_contacts(nb::module_& m) {
       .def_prop_ro("stiffness", &CompliantContact::stiffness)
       .def_prop_ro("damping", &CompliantContact::damping)
       .def_prop_ro("dt", &CompliantContact::dt)
+      .def_prop_rw("horizon", &CompliantContact::horizon, &CompliantContact::set_horizon,
+                   "Preview horizon T >= dt (s) of the force law: f_n = K (eps + T eps_dot + T^2 "
+                   "eps_ddot) + D (eps_dot + T eps_ddot). dt (default) is the one-tick model; a "
+                   "longer T moves the contact towards the rigid one.")
       .def("set_penetration", &CompliantContact::set_penetration, "penetration"_a, "rate"_a = 0.0,
            "Sets the propagated penetration state (m, m/s).")
       .def_prop_ro("penetration", &CompliantContact::penetration)

@@ -53,7 +53,10 @@ void bind_controller(nb::module_& m) {
       .def_rw("torque_limits", &ControllerSettings::torque_limits)
       .def_rw("joint_limits", &ControllerSettings::joint_limits)
       .def_rw("eliminate_contacts", &ControllerSettings::eliminate_contacts,
-              "Reduced formulation on legs: solve the equalities leg by leg before the QP.");
+              "Reduced formulation on legs: solve the equalities leg by leg before the QP.")
+      .def_rw("screen_constraints", &ControllerSettings::screen_constraints,
+              "Solve first without the limit constraints and keep that solution when it satisfies "
+              "them (else solve with them): the same solution, a smaller QP when no limit binds.");
 
   nb::class_<Timings>(m, "Timings", "Wall times of the last step in microseconds.")
       .def_ro("update", &Timings::update)

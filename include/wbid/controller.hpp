@@ -32,6 +32,10 @@ struct ControllerSettings {
   /// Reduced formulation on a legged robot: solve the dynamics and contact equalities leg by leg
   /// before the QP (see ContactElimination). The same solution, a smaller QP.
   bool eliminate_contacts = true;
+  /// Solve first without the constraints (torque, joint and user limits; not the friction cones)
+  /// and keep that solution when it satisfies them, else solve again with them: the same
+  /// solution (the problem is convex), a smaller QP on the ticks where no limit binds.
+  bool screen_constraints = true;
 };
 
 enum class SolveStatus { Solved, Infeasible, MaxIterations, NumericalError, NotSolved };
@@ -109,9 +113,14 @@ class Controller {
   /// leg structure). One workspace per such set, made on first use: a contact switch to a set
   /// seen before allocates nothing.
   struct Workspace;
-  Workspace& workspace();
+  Workspace* find_workspace(unsigned constraints_mask);
+  Workspace& workspace(unsigned constraints_mask);  // found or made
   Solution& fail(Workspace& ws, SolveStatus status, const std::string& message);
   Solution& solve_qp();
+  /// Builds and solves the QP of `ws` with `constraints`; checks and recovers the solution.
+  Solution& solve_in(Workspace& ws, const std::vector<std::shared_ptr<Constraint>>& constraints);
+  /// Whether the solution satisfies the enabled constraints (their rows computed this tick).
+  bool satisfies_constraints(const Solution& sol) const;
 
   RobotModel robot_;
   ControllerSettings settings_;
@@ -119,6 +128,8 @@ class Controller {
   ContactSet contacts_;
   std::vector<std::shared_ptr<Task>> tasks_;  // user tasks then regularisation
   std::vector<std::shared_ptr<Constraint>> constraints_;
+  const std::vector<std::shared_ptr<Constraint>> no_constraints_;  // the screening pass
+  std::vector<LinearRows> screened_rows_;                          // one per constraint
   std::shared_ptr<TorqueLimits> torque_limits_;
   std::shared_ptr<JointLimits> joint_limits_;
   std::shared_ptr<ForceRegularization> force_regularization_;

@@ -62,6 +62,8 @@ class Formulation {
                       Eigen::Ref<MatrixXd> out, Eigen::Ref<VectorXd> offset);
   void add_cost(const LinearRows& rows, double weight, const RobotState& state,
                 const ContactSet& contacts, QpProblem& qp);
+  /// The unit-row costs on basic variables gathered by add_cost, as one Gram in z.
+  void add_basic_unit_costs(QpProblem& qp);
   void stack_force_jacobian(const RobotState& state, const ContactSet& contacts);
 
   FormulationType type_;
@@ -72,6 +74,7 @@ class Formulation {
   LinearRows dynamics_rows_;
   MatrixXd mapped_, mapped_y_, Jf_, eq_A_;
   VectorXd offset_, eq_b_;
+  VectorXd basic_weight_, basic_linear_;  // per basic variable: Σ 2w, Σ 2w (y0 − b)
   ContactElimination* elim_ = nullptr;  // during a build in z
   std::vector<LinearRows> constraint_rows_;
   std::vector<RowBlock> in_blocks_;

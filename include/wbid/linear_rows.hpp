@@ -32,6 +32,8 @@ struct LinearRows {
   bool is_selection() const { return selection_block != Selection::None; }
   /// Sets lower = upper = b for cost rows.
   void set_target(const Eigen::Ref<const VectorXd>& b);
+  /// Largest violation of the bounds at (q̈, τ, f), relative to 1 + |bound| (<= 0: satisfied).
+  double max_violation(const VectorXd& qdd, const VectorXd& tau, const VectorXd& f) const;
 };
 
 }  // namespace wbid

@@ -10,7 +10,7 @@ namespace wbid {
 CompliantContact::CompliantContact(const RobotModel& robot, const std::string& frame,
                                    double stiffness, double damping, double dt, std::string name,
                                    double mu, const Vector3d& normal)
-    : Contact(robot, std::move(name), frame, 3, {Vector3d::Zero()}), dt_(dt) {
+    : Contact(robot, std::move(name), frame, 3, {Vector3d::Zero()}), dt_(dt), T_(dt) {
   if (!(dt > 0)) throw std::invalid_argument("wbid: a compliant contact needs dt > 0");
   if (!normal.allFinite() || normal.norm() < 1e-9)
     throw std::invalid_argument("wbid: the contact normal must be a non-zero vector");
@@ -27,6 +27,12 @@ void CompliantContact::set_stiffness(double K, double D) {
     throw std::invalid_argument("wbid: compliant contact '" + name() + "' needs K > 0 and D >= 0");
   K_ = K;
   D_ = D;
+}
+
+void CompliantContact::set_horizon(double horizon) {
+  if (!(horizon >= dt_) || !std::isfinite(horizon))
+    throw std::invalid_argument("wbid: compliant contact '" + name() + "' needs a horizon >= dt");
+  T_ = horizon;
 }
 
 void CompliantContact::set_penetration(double penetration, double rate) {
@@ -49,15 +55,17 @@ void CompliantContact::compute(const RobotState& state) {
   J_.row(1).noalias() = t2.transpose() * J3_;
   rhs_[0] = t1.dot(rhs);
   rhs_[1] = t2.dot(rhs);
-  const double c = (K_ + D_ / dt_);
-  J_.row(2) = c * dt_ * dt_ * nJ_.transpose();
+  // f_n = K ε_T + D (ε_T − ε_{k−1}) / T with ε_T = ε_{k−1} + T ε̇ + T² ε̈ (T = dt: the next tick).
+  const double rate = (eps1_ - eps2_) / dt_;
+  const double c = K_ + D_ / T_;
+  J_.row(2) = c * T_ * T_ * nJ_.transpose();
   F_.setZero();
   F_.row(2) = n_.transpose();
-  rhs_[2] = c * (2 * eps1_ - eps2_ - dt_ * dt_ * n_drift_) - D_ / dt_ * eps1_;
+  rhs_[2] = c * (eps1_ + T_ * rate - T_ * T_ * n_drift_) - D_ / T_ * eps1_;
 }
 
 double CompliantContact::normal_force_lower_bound() const {
-  return std::max(fmin_, -D_ / dt_ * eps1_);  // ε_k >= 0
+  return std::max(fmin_, -D_ / T_ * eps1_);  // ε_T >= 0
 }
 
 void CompliantContact::advance(const Eigen::Ref<const VectorXd>& qdd) {

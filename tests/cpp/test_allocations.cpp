@@ -105,6 +105,9 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
   swing->set_weight(1.0);
   for (int k = 0; k < 5; ++k) tick(k);
   controller.add_contact(contacts[3]);
+  const VectorXd effort = controller.torque_limits().tau_max(), minus_effort = -effort;
+  const VectorXd tight = 0.8 * controller.solution().tau.cwiseAbs().maxCoeff() * VectorXd::Ones(12),
+                 minus_tight = -tight;
 
   const long n = count_allocations([&] {
     for (int k = 0; k < 200; ++k) {
@@ -113,8 +116,13 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
     }
     controller.add_contact(contacts[3]);  // touchdown
     for (int k = 0; k < 50; ++k) tick(k);
+    // Limits that start to bind: the screened QP is rejected, the whole one solved.
+    controller.torque_limits().set_limits(minus_tight, tight);
+    for (int k = 0; k < 20; ++k) tick(k);
+    controller.torque_limits().set_limits(minus_effort, effort);
+    for (int k = 0; k < 20; ++k) tick(k);
   });
-  EXPECT_EQ(n, 0) << "heap allocations in 250 control steps";
+  EXPECT_EQ(n, 0) << "heap allocations in 290 control steps";
 }
 
 // ProxQP allocates in its update; the dual active-set backends do not.

@@ -72,6 +72,26 @@ def test_torque_limit_binds(formulation):
         assert sol.tau[row] == pytest.approx(limit if upper else -limit, abs=1e-9)
 
 
+@pytest.mark.parametrize("formulation", ["full", "reduced"])
+def test_screening_the_limits_gives_the_unscreened_solution(formulation):
+    # Screening solves without the limits first and keeps that answer only if it satisfies them:
+    # the answer must be the one of the whole QP, whether a limit binds or not.
+    robot, ctrl, q, com = hyq_standing(formulation)
+    _, plain, _, _ = hyq_standing(formulation, screen_constraints=False)
+    v = np.zeros(robot.nv)
+    free = ctrl.step(q, v).tau
+    for scale in (2.0, 0.8):  # torque limits slack, then binding on the most loaded joints
+        limit = scale * np.abs(free).max()
+        for c in (ctrl, plain):
+            c.torque_limits.set_limits(np.full(12, -limit), np.full(12, limit))
+        a, b = ctrl.step(q, v), plain.step(q, v)
+        assert a.ok and b.ok, (a.message, b.message)
+        np.testing.assert_allclose(a.tau, b.tau, atol=1e-8)
+        np.testing.assert_allclose(a.qdd, b.qdd, atol=1e-8)
+        assert bool(_active(ctrl, "torque_limits")) == (scale < 1)
+        assert ctrl.qp.l.size == plain.qp.l.size - (12 if scale > 1 else 0)
+
+
 def test_force_weightings_differ_and_minimise_their_measure():
     """Statically indeterminate stance (4 feet): identity gives the smallest ||f||, minimise torques
     the smallest ||tau||, and a user W yet other forces."""

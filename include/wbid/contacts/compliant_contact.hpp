@@ -8,6 +8,13 @@
 // with the tangential motion rigid (t·(J q̈ + J̇ q̇) = 0). ε_k >= 0 is the bound
 // n·f >= −(D/dt) ε_{k−1} (implied by f_n >= 0, also kept). The friction cone bounds f as for a
 // rigid contact. Call order per tick: compute (by the controller), solve, advance(q̈).
+//
+// Preview horizon T (default dt): the law can instead be imposed at t + T, the foot's normal
+// acceleration held over T (the same step with T for dt):
+//   f_n = K (ε + T ε̇ + T² ε̈) + D (ε̇ + T ε̈),
+// so the QP trades (K T² + D T) N of normal force per m/s² of foot acceleration instead of
+// (K dt² + D dt) ≈ 0.2 N for 10 kN/m at 1 kHz. T = dt is the exact one-tick model; T → ∞ gives
+// ε̈ → 0, the rigid contact: T moves the contact between the terrain's model and the rigid one.
 #include "wbid/contacts/contact.hpp"
 
 namespace wbid {
@@ -24,6 +31,9 @@ class CompliantContact : public Contact {
   double stiffness() const { return K_; }
   double damping() const { return D_; }
   double dt() const { return dt_; }
+  /// Preview horizon T >= dt of the force law (s).
+  void set_horizon(double horizon);
+  double horizon() const { return T_; }
   /// Sets the penetration state (ε_{k−1} = penetration, ε_{k−2} = penetration − dt · rate).
   void set_penetration(double penetration, double rate = 0.0);
   /// ε_{k−1}, and (ε_{k−1} − ε_{k−2}) / dt.
@@ -40,7 +50,7 @@ class CompliantContact : public Contact {
   double normal_force_lower_bound() const override;
 
  private:
-  double K_, D_, dt_;
+  double K_, D_, dt_, T_;
   Vector3d n_;
   double eps1_ = 0.0, eps2_ = 0.0;
   VectorXd nJ_;         // n·J of the last compute
