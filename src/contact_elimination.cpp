@@ -1,5 +1,8 @@
 #include "wbid/contact_elimination.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace wbid {
 
 namespace {
@@ -9,6 +12,35 @@ template <typename LU>
 bool well_conditioned(const LU& lu) {
   const auto d = lu.matrixLU().diagonal().cwiseAbs();
   return d.minCoeff() > 1e-9 * d.maxCoeff();
+}
+
+/// B ← M⁻¹ B for the 6x6 base block, by Gaussian elimination with partial pivoting on all the
+/// right-hand sides at once (cheaper here than an LU and its triangular solves); false when a
+/// pivot is below 1e-9 of the largest one so far.
+bool solve_base_block(Eigen::Matrix<double, 6, 6> M, Eigen::Matrix<double, 6, Eigen::Dynamic>& B) {
+  double largest = 0.0;
+  for (int c = 0; c < 6; ++c) {
+    int p = c;
+    for (int r = c + 1; r < 6; ++r)
+      if (std::abs(M(r, c)) > std::abs(M(p, c))) p = r;
+    largest = std::max(largest, std::abs(M(p, c)));
+    if (!(std::abs(M(p, c)) > 1e-9 * largest)) return false;
+    if (p != c) {
+      M.row(p).swap(M.row(c));
+      B.row(p).swap(B.row(c));
+    }
+    for (int r = c + 1; r < 6; ++r) {
+      const double l = M(r, c) / M(c, c);
+      if (l == 0.0) continue;
+      for (int k = c + 1; k < 6; ++k) M(r, k) -= l * M(c, k);
+      B.row(r) -= l * B.row(c);
+    }
+  }
+  for (int c = 5; c >= 0; --c) {
+    B.row(c) /= M(c, c);
+    for (int r = 0; r < c; ++r) B.row(r) -= M(r, c) * B.row(c);
+  }
+  return true;
 }
 }  // namespace
 
@@ -52,7 +84,7 @@ bool ContactElimination::setup(const RobotModel& robot, const ContactSet& contac
   basic_index_.setConstant(n_, -1);
   for (int k = 0; k < nz_; ++k) z_index_[free_[k]] = k;
   for (int k = 0; k < n_basic; ++k) basic_index_[basic_[k]] = k;
-  A0N_.setZero(nb_, nz_);
+  ZbB_.setZero(nb_, nz_ + 1);
   Zb_.setZero(nb_, nz_);
   X_.setZero(n_basic, nz_);
   bt_.setZero(nb_);
@@ -88,12 +120,12 @@ bool ContactElimination::factor(const MatrixXd& A, const VectorXd& b) {
       bt_.noalias() -= a0 * leg.c[k];
     }
   }
-  base_lu_.compute(Mt_);
-  if (!well_conditioned(base_lu_)) return false;
-  for (int k = 0; k < nz_; ++k) A0N_.col(k) = A.col(free_[k]).head(nb_);
-  const Eigen::Matrix<double, 6, 6> Mt_inv = base_lu_.inverse();
-  qb0_.noalias() = Mt_inv * bt_;
-  Zb_.noalias() = -Mt_inv.lazyProduct(A0N_);
+  // [Z_b, q̈_b0] = M̃⁻¹ [−A_0N, b̃].
+  for (int k = 0; k < nz_; ++k) ZbB_.col(k) = -A.col(free_[k]).head(nb_);
+  ZbB_.col(nz_) = bt_;
+  if (!solve_base_block(Mt_, ZbB_)) return false;
+  Zb_ = ZbB_.leftCols(nz_);
+  qb0_ = ZbB_.col(nz_);
   // y_B = y_B0 + X z.
   X_.topRows(nb_) = Zb_;
   yB0_.head(nb_) = qb0_;

@@ -104,30 +104,14 @@ void Formulation::map_rows_to_qp(const LinearRows& rows, const RobotState& state
   elim_->to_reduced(Ay, out, offset);
 }
 
-void Formulation::add_basic_unit_costs(QpProblem& qp) {
-  // Σ_b W_b (x_b z)² + 2 L_b x_b z (+ const): one Gram of the rows √W_b x_b, not one per task.
-  const int n = qp.n();
-  reserve(mapped_, static_cast<int>(basic_weight_.size()), n);
-  reserve(offset_, static_cast<int>(basic_weight_.size()));
-  int k = 0;
-  for (int b = 0; b < basic_weight_.size(); ++b) {
-    if (basic_weight_[b] == 0.0) continue;
-    const double s = std::sqrt(basic_weight_[b]);
-    mapped_.row(k) = s * elim_->X().row(b);
-    offset_[k] = basic_linear_[b] / s;
-    ++k;
-  }
-  if (k > 0) add_gram(mapped_.topRows(k), offset_.head(k), 1.0, qp);
-}
-
 void Formulation::add_cost(const LinearRows& rows, double weight, const RobotState& state,
                            const ContactSet& contacts, QpProblem& qp) {
-  const int r = rows.rows(), n = qp.n();
+  const int r = rows.rows();
   if (r == 0 || weight == 0.0) return;
-  const bool tau_rows = rows.selection_block == LinearRows::Selection::Tau;
-  if (rows.is_selection() && !(tau_rows && type_ == FormulationType::Reduced)) {
+  if (is_diagonal_cost(rows)) {
     // Unit rows w (y_j − b)²: the diagonal for a variable of the QP; for a basic variable
-    // y_j = y0 + x z, the rows √(2w) x stacked for one rank update.
+    // y_j = y0 + x z, gathered per variable for add_stacked_costs.
+    const bool tau_rows = rows.selection_block == LinearRows::Selection::Tau;
     const int col0 = rows.selection_block == LinearRows::Selection::F ? force_offset(type_, state.robot())
                      : tau_rows                                        ? state.robot().nv()
                                                                        : 0;
@@ -140,21 +124,45 @@ void Formulation::add_cost(const LinearRows& rows, double weight, const RobotSta
         qp.g[zc] -= 2.0 * weight * rows.lower[i];
         continue;
       }
-      // A basic variable y_j = y0 + x z: summed over the tasks, added by add_basic_unit_costs.
       const int b = elim_->basic_index(j);
       basic_weight_[b] += 2.0 * weight;
       basic_linear_[b] += 2.0 * weight * (elim_->yB0()[b] - rows.lower[i]);
     }
     return;
   }
-  reserve(mapped_, r, n);
-  reserve(offset_, r);
-  auto A = mapped_.topRows(r);
-  auto c = offset_.head(r);
-  map_rows_to_qp(rows, state, contacts, A, c);
-  // weight ‖A y + c − b‖² = yᵀ (w AᵀA) y + 2 w (c − b)ᵀ A y + const, halved for ½ yᵀ H y + gᵀ y.
+  // Dense rows: stacked, scaled by √(2w), for one reduction to z and one Gram in build.
+  auto A = stack_.middleRows(stacked_, r);
+  auto c = stack_offset_.segment(stacked_, r);
+  map_rows(rows, state, contacts, A, c);
   c -= rows.b();
-  add_gram(A, c, 2.0 * weight, qp);
+  const double s = std::sqrt(2.0 * weight);
+  A *= s;
+  c *= s;
+  stacked_ += r;
+}
+
+bool Formulation::is_diagonal_cost(const LinearRows& rows) const {
+  return rows.is_selection() &&
+         !(rows.selection_block == LinearRows::Selection::Tau && type_ == FormulationType::Reduced);
+}
+
+void Formulation::add_stacked_costs(QpProblem& qp) {
+  // ‖A y + c‖² = yᵀ AᵀA y + 2 cᵀ A y + const, halved for ½ yᵀ H y + gᵀ y (the rows carry √(2w)).
+  int k = stacked_;
+  if (!elim_) {
+    if (k > 0) add_gram(stack_.topRows(k), stack_offset_.head(k), 1.0, qp);
+    return;
+  }
+  if (k > 0) elim_->to_reduced(stack_.topRows(k), stack_z_.topRows(k), stack_offset_.head(k));
+  // Unit rows on basic variables y_b = y0_b + x_b z, summed per variable: rows √W_b x_b.
+  for (int b = 0; b < basic_weight_.size(); ++b) {
+    if (basic_weight_[b] == 0.0) continue;
+    const double s = std::sqrt(basic_weight_[b]);
+    stack_z_.row(k) = s * elim_->X().row(b);
+    stack_offset_[k] = basic_linear_[b] / s;
+    ++k;
+  }
+  if (k > 0) add_gram(stack_z_.topRows(k), stack_offset_.head(k), 1.0, qp);
 }
 
 bool Formulation::build(const RobotState& state, const ContactSet& contacts,
@@ -205,18 +213,27 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
     qp.b = eq_b_;
   }
 
-  // Costs.
-  if (elim_) {
-    basic_weight_.setZero(elim_->X().rows());
-    basic_linear_.setZero(elim_->X().rows());
-  }
+  // Costs. The rows first (their sizes give the stack's), then added.
   if (task_rows_.size() < tasks.size()) task_rows_.resize(tasks.size());
+  const bool dynamics_cost = type_ == FormulationType::Full && na > 0 && dynamics_weight_ > 0;
+  int dense = dynamics_cost ? na : 0;
   for (size_t i = 0; i < tasks.size(); ++i) {
     if (tasks[i]->weight() == 0.0) continue;
     tasks[i]->compute(state, contacts, task_rows_[i]);
-    add_cost(task_rows_[i], tasks[i]->weight(), state, contacts, qp);
+    if (!is_diagonal_cost(task_rows_[i])) dense += task_rows_[i].rows();
   }
-  if (type_ == FormulationType::Full && na > 0 && dynamics_weight_ > 0) {
+  const int n_basic = elim_ ? elim_->X().rows() : 0;
+  reserve(stack_, dense, n);
+  reserve(stack_offset_, dense + n_basic);
+  if (elim_) {
+    reserve(stack_z_, dense + n_basic, elim_->nz());
+    basic_weight_.setZero(n_basic);
+    basic_linear_.setZero(n_basic);
+  }
+  stacked_ = 0;
+  for (size_t i = 0; i < tasks.size(); ++i)
+    if (tasks[i]->weight() != 0.0) add_cost(task_rows_[i], tasks[i]->weight(), state, contacts, qp);
+  if (dynamics_cost) {
     LinearRows& rows = dynamics_rows_;
     rows.resize(na, nv, na, nf);
     rows.A_qdd = state.M().bottomRows(na);
@@ -226,7 +243,7 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
     rows.upper = rows.lower;
     add_cost(rows, dynamics_weight_, state, contacts, qp);
   }
-  if (elim_) add_basic_unit_costs(qp);
+  add_stacked_costs(qp);
   qp.H.triangularView<Eigen::StrictlyUpper>() = qp.H.transpose();
 
   // Inequalities: constraints, then friction cones.

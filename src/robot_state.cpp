@@ -64,7 +64,6 @@ void RobotState::update(RefConstVector q, RefConstVector v) {
   data.a[0].setZero();
   for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i)
     data.a[i] = data.a_gf[i] - data.oMi[i].actInv(a0);
-  pinocchio::updateFramePlacements(model, data);
   // CoM, its velocity and its drift J̇_com q̇ from that pass.
   pinocchio::centerOfMass(model, data, pinocchio::ACCELERATION, false);
   com_ = data.com[0];
@@ -72,8 +71,16 @@ void RobotState::update(RefConstVector q, RefConstVector v) {
   acom_drift_ = data.acom[0];
 }
 
-Vector3d RobotState::frame_position(int frame) const { return impl_->data.oMf[frame].translation(); }
-Matrix3d RobotState::frame_rotation(int frame) const { return impl_->data.oMf[frame].rotation(); }
+// Frame placements from their joint's, on demand: a robot has many more frames than the few a
+// controller reads (HyQ: updateFramePlacements was a tenth of the model update).
+Vector3d RobotState::frame_position(int frame) const {
+  const auto& f = robot_.pinocchio_model().frames[frame];
+  return impl_->data.oMi[f.parentJoint].act(f.placement.translation());
+}
+Matrix3d RobotState::frame_rotation(int frame) const {
+  const auto& f = robot_.pinocchio_model().frames[frame];
+  return impl_->data.oMi[f.parentJoint].rotation() * f.placement.rotation();
+}
 
 namespace {
 pinocchio::ReferenceFrame to_pinocchio(Axes axes) {

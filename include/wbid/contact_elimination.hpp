@@ -53,9 +53,8 @@ class ContactElimination {
   int n_ = 0, nb_ = 0, nz_ = 0;
   std::vector<Leg> legs_;
   Eigen::VectorXi basic_, free_, z_index_, basic_index_;  // basic_ / free_: indices in y
-  Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> base_lu_;
   Eigen::Matrix<double, 6, 6> Mt_;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> A0N_, Zb_;  // base rows: 6 x nz
+  Eigen::Matrix<double, 6, Eigen::Dynamic> ZbB_, Zb_;  // base rows: 6 x (nz + 1), 6 x nz
   MatrixXd X_, RB_;
   VectorXd bt_, qb0_, yB0_;
 };

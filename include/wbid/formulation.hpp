@@ -62,8 +62,10 @@ class Formulation {
                       Eigen::Ref<MatrixXd> out, Eigen::Ref<VectorXd> offset);
   void add_cost(const LinearRows& rows, double weight, const RobotState& state,
                 const ContactSet& contacts, QpProblem& qp);
-  /// The unit-row costs on basic variables gathered by add_cost, as one Gram in z.
-  void add_basic_unit_costs(QpProblem& qp);
+  /// Unit rows that go on the QP's diagonal (not τ rows of the reduced formulation).
+  bool is_diagonal_cost(const LinearRows& rows) const;
+  /// The Gram of the stacked rows (in z: reduced first, with the basic variables' unit rows).
+  void add_stacked_costs(QpProblem& qp);
   void stack_force_jacobian(const RobotState& state, const ContactSet& contacts);
 
   FormulationType type_;
@@ -72,9 +74,12 @@ class Formulation {
   double dynamics_weight_ = 1e-3;
   std::vector<LinearRows> task_rows_;  // one per task: sizes stay put from tick to tick
   LinearRows dynamics_rows_;
-  MatrixXd mapped_, mapped_y_, Jf_, eq_A_;
+  MatrixXd mapped_y_, Jf_, eq_A_;
   VectorXd offset_, eq_b_;
   VectorXd basic_weight_, basic_linear_;  // per basic variable: Σ 2w, Σ 2w (y0 − b)
+  MatrixXd stack_, stack_z_;               // dense cost rows × √(2w), in y and in z
+  VectorXd stack_offset_;
+  int stacked_ = 0;
   ContactElimination* elim_ = nullptr;  // during a build in z
   std::vector<LinearRows> constraint_rows_;
   std::vector<RowBlock> in_blocks_;

@@ -93,7 +93,8 @@ void Contact::compute(const RobotState& state) {
     auto Jk = Jf_.middleRows<3>(3 * k);
     Jk = Jtmp_.topRows<3>();
     const Vector3d r = R * points_[k];
-    for (int c = 0; c < Jtmp_.cols(); ++c) Jk.col(c) += Jtmp_.col(c).tail<3>().cross(r);
+    if (!points_[k].isZero(0.0))  // a point foot's force acts at the frame origin
+      for (int c = 0; c < Jtmp_.cols(); ++c) Jk.col(c) += Jtmp_.col(c).tail<3>().cross(r);
     G_.block<3, 3>(0, 3 * k).setIdentity();
     if (motion_dim_ == 6) {
       Matrix3d skew;
