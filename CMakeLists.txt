@@ -40,6 +40,7 @@ add_library(wbid SHARED
   src/formulation.cpp
   src/contact_elimination.cpp
   src/solvers/qp_solver.cpp
+  src/solvers/schur_reduction.cpp
   src/solvers/eiquadprog_solver.cpp
   src/solvers/proxqp_solver.cpp
   src/solvers/daqp_solver.cpp

@@ -14,6 +14,17 @@ bool well_conditioned(const LU& lu) {
   return d.minCoeff() > 1e-9 * d.maxCoeff();
 }
 
+/// E = A_L⁻¹ A_b, c = A_L⁻¹ r for a leg of N rows (its rows of A start at `row`).
+template <int N, typename Leg, typename LegE, typename LegC>
+bool solve_leg(const Leg& AL, const MatrixXd& A, const VectorXd& b, int row, LegE& E, LegC& c) {
+  const Eigen::PartialPivLU<Eigen::Matrix<double, N, N>> lu(AL);
+  if (!well_conditioned(lu)) return false;
+  const Eigen::Matrix<double, N, N> inv = lu.inverse();
+  E.noalias() = inv * A.block<N, 6>(row, 0);
+  c.noalias() = inv * b.segment<N>(row);
+  return true;
+}
+
 /// B ← M⁻¹ B for the 6x6 base block, by Gaussian elimination with partial pivoting on all the
 /// right-hand sides at once (cheaper here than an LU and its triangular solves); false when a
 /// pivot is below 1e-9 of the largest one so far.
@@ -101,12 +112,11 @@ bool ContactElimination::factor(const MatrixXd& A, const VectorXd& b) {
   for (Leg& leg : legs_) {
     for (int a = 0; a < leg.rows; ++a)
       for (int k = 0; k < leg.rows; ++k) leg.AL(a, k) = A(leg.row + a, leg.dofs[k]);
-    if (leg.rows == 3) {  // a point foot: fixed-size inverse (general triangular solves cost more)
-      const Eigen::PartialPivLU<Eigen::Matrix3d> lu(leg.AL);
-      if (!well_conditioned(lu)) return false;
-      const Eigen::Matrix3d inv = lu.inverse();
-      leg.E.noalias() = inv * A.block<3, 6>(leg.row, 0);
-      leg.c.noalias() = inv * b.segment<3>(leg.row);
+    // A point foot (3) or a sole (6): fixed-size inverses (general triangular solves cost more).
+    if (leg.rows == 3) {
+      if (!solve_leg<3>(leg.AL, A, b, leg.row, leg.E, leg.c)) return false;
+    } else if (leg.rows == 6) {
+      if (!solve_leg<6>(leg.AL, A, b, leg.row, leg.E, leg.c)) return false;
     } else {
       leg.lu.compute(leg.AL);
       if (!well_conditioned(leg.lu)) return false;

@@ -1,6 +1,7 @@
 #include "wbid/controller.hpp"
 
 #include "wbid/contact_elimination.hpp"
+#include "wbid/solvers/schur_reduction.hpp"
 
 #include <chrono>
 #include <stdexcept>
@@ -26,6 +27,14 @@ struct Controller::Workspace {
   ContactElimination elimination;
   QpResult z_result;
   std::unique_ptr<QpSolver> fallback;  // for the QP in y, on a tick when elimination declines
+  // The variables in no inequality row, solved for in closed form before the solver.
+  SchurReduction schur;
+  QpResult schur_result;
+  void solve(QpSolver& solver, const QpProblem& problem, QpResult& out) {
+    if (!schur.reduce(problem)) return solver.solve(problem, out);
+    solver.solve(schur.reduced(), schur_result);
+    schur.expand(schur_result, out);
+  }
 };
 
 namespace {
@@ -260,7 +269,7 @@ Solution& Controller::solve_in(Workspace& ws, const std::vector<std::shared_ptr<
 
   QpResult& result = ws.result;
   if (in_z) {
-    ws.solver->solve(qp, ws.z_result);
+    ws.solve(*ws.solver, qp, ws.z_result);
     result.status = ws.z_result.status;
     result.iterations = ws.z_result.iterations;
     result.objective = ws.z_result.objective;
@@ -270,7 +279,7 @@ Solution& Controller::solve_in(Workspace& ws, const std::vector<std::shared_ptr<
     if (!ws.fallback) ws.fallback = make_solver(settings_.solver);
     ws.fallback->solve(qp, result);
   } else {
-    ws.solver->solve(qp, result);
+    ws.solve(*ws.solver, qp, result);
   }
   const VectorXd& x = in_z ? ws.z_result.y : result.y;  // the QP's own variables
   sol.timings.solve = micros(t1, Clock::now());

@@ -25,7 +25,7 @@ void reserve(VectorXd& v, int rows) {
 void add_gram(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const VectorXd>& c, double w,
               QpProblem& qp) {
   const Eigen::Index n = A.cols();
-  if (n > 48) {
+  if (n > 16) {
     qp.H.selfadjointView<Eigen::Lower>().rankUpdate(A.transpose(), w);
     qp.g.noalias() += w * A.transpose() * c;
     return;

@@ -1,5 +1,6 @@
-// HyQ standing, C++ only: per-step time of Controller::step (median over N steps), for profiling
-// (e.g. valgrind --tool=callgrind).   bench_hyq <robots dir> [steps] [solver]
+// HyQ (or Talos) standing, C++ only: per-step time of Controller::step (median over N steps), for
+// profiling (e.g. valgrind --tool=callgrind).   bench_hyq <robots dir> [steps] [solver] [hyq|talos]
+// The problems are those of wbid.problems.hyq_standing / talos_standing.
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -9,38 +10,49 @@
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: " << argv[0] << " <example-robot-data robots dir> [steps] [solver]\n";
+    std::cerr << "usage: " << argv[0] << " <example-robot-data robots dir> [steps] [solver] [hyq|talos]\n";
     return 2;
   }
   const std::string robots = argv[1];
   const int steps = argc > 2 ? std::atoi(argv[2]) : 5000;
-  wbid::RobotModel robot = wbid::RobotModel::from_urdf(robots + "/hyq_description/robots/hyq_no_sensors.urdf");
-  robot.load_srdf(robots + "/hyq_description/srdf/hyq.srdf");
+  const std::string name = argc > 4 ? argv[4] : "hyq";
+  const bool talos = name == "talos";
+  wbid::RobotModel robot = wbid::RobotModel::from_urdf(
+      robots + (talos ? "/talos_data/robots/talos_reduced.urdf" : "/hyq_description/robots/hyq_no_sensors.urdf"));
+  robot.load_srdf(robots + (talos ? "/talos_data/srdf/talos.srdf" : "/hyq_description/srdf/hyq.srdf"));
   wbid::ControllerSettings settings;
   if (argc > 3) settings.solver = argv[3];
   wbid::Controller controller(robot, settings);
   auto com = std::make_shared<wbid::CoMTask>("com", 1.0);
-  com->set_kp(100.0);
-  com->set_kd(20.0);
-  auto trunk = std::make_shared<wbid::FrameTask>(robot, "trunk", "trunk", 0.5, wbid::FrameTaskType::Orientation);
-  trunk->set_kp(100.0);
-  trunk->set_kd(20.0);
+  com->set_kp(talos ? 50.0 : 100.0);
+  com->set_kd(talos ? 14.0 : 20.0);
   auto posture = std::make_shared<wbid::PostureTask>(robot, "posture", 1e-2);
   posture->set_kp(10.0);
   posture->set_kd(6.0);
   controller.add_task(com);
-  controller.add_task(trunk);
+  if (!talos) {
+    auto trunk = std::make_shared<wbid::FrameTask>(robot, "trunk", "trunk", 0.5, wbid::FrameTaskType::Orientation);
+    trunk->set_kp(100.0);
+    trunk->set_kd(20.0);
+    controller.add_task(trunk);
+  }
   controller.add_task(posture);
-  for (const char* foot : {"lf_foot", "lh_foot", "rf_foot", "rh_foot"})
-    controller.add_contact(std::make_shared<wbid::PointContact>(robot, foot));
-  const Eigen::VectorXd q0 = robot.reference_configuration("standing");
+  if (talos) {
+    for (const char* sole : {"left_sole_link", "right_sole_link"})
+      controller.add_contact(std::make_shared<wbid::SurfaceContact>(robot, sole, 0.2, 0.1));
+  } else {
+    for (const char* foot : {"lf_foot", "lh_foot", "rf_foot", "rh_foot"})
+      controller.add_contact(std::make_shared<wbid::PointContact>(robot, foot));
+  }
+  const wbid::VectorXd q0 = robot.reference_configuration(talos ? "half_sitting" : "standing");
   posture->set_reference_from_configuration(q0);
+  const int na = robot.na();
   Eigen::VectorXd q = q0, v = Eigen::VectorXd::Zero(robot.nv());
   controller.update(q, v);
   const Eigen::Vector3d c0 = controller.state().com();
   std::vector<double> total, update, build, solve;
   for (int k = 0; k < steps + 200; ++k) {
-    q.tail(12) = q0.tail(12) + 1e-3 * std::sin(1e-3 * k) * Eigen::VectorXd::Ones(12);
+    q.tail(na) = q0.tail(na) + 1e-3 * std::sin(1e-3 * k) * Eigen::VectorXd::Ones(na);
     com->set_reference(c0 + Eigen::Vector3d(0, 0.02 * std::sin(3e-3 * k), 0));
     const wbid::Solution& sol = controller.step(q, v);
     if (!sol.ok()) {
@@ -61,7 +73,7 @@ int main(int argc, char** argv) {
     std::sort(x.begin(), x.end());
     return x[static_cast<size_t>(0.99 * (x.size() - 1))];
   };
-  std::cout << "HyQ standing, " << controller.settings().solver << ", " << steps << " steps: median "
+  std::cout << (talos ? "Talos" : "HyQ") << " standing, " << controller.settings().solver << ", " << steps << " steps: median "
             << median(total) << " us (update " << median(update) << ", build " << median(build)
             << ", solve " << median(solve) << "), p99 " << p99(total) << " us\n";
   return 0;

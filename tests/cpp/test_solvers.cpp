@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 
 #include "wbid/solvers/qp_solver.hpp"
+#include "wbid/solvers/schur_reduction.hpp"
 
 using namespace wbid;
 
@@ -70,6 +71,33 @@ TEST(QpSolvers, BackendsAgreeWithInequalities) {
       }
     }
   }
+}
+
+TEST(SchurReduction, SolvesTheOriginalQp) {
+  // Variables 0, 3, 4, 8 in no inequality row: the reduced QP and the expansion must give the
+  // original QP's solution and active set, with several rows active.
+  auto solver = make_solver("eiquadprog");
+  SchurReduction schur;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    QpProblem qp = random_qp(10, 0, 12, 300 + seed);
+    for (int j : {0, 3, 4, 8}) qp.C.col(j).setZero();
+    qp.g *= 5.0;  // push the unconstrained optimum out of the box
+    QpResult direct, reduced, expanded;
+    solver->solve(qp, direct);
+    ASSERT_EQ(direct.status, QpStatus::Solved);
+    ASSERT_TRUE(schur.reduce(qp));
+    EXPECT_EQ(schur.reduced().n(), 6);
+    solver->solve(schur.reduced(), reduced);
+    schur.expand(reduced, expanded);
+    ASSERT_EQ(expanded.status, QpStatus::Solved);
+    EXPECT_LT((expanded.y - direct.y).norm(), 1e-9 * (1 + direct.y.norm())) << "seed " << seed;
+    EXPECT_NEAR(expanded.objective, direct.objective, 1e-9 * (1 + std::abs(direct.objective)));
+    EXPECT_EQ(expanded.active, direct.active) << "seed " << seed;
+    EXPECT_GT(direct.active.cwiseAbs().sum(), 0) << "seed " << seed;
+  }
+  // Nothing to reduce: every variable constrained, or equalities present.
+  EXPECT_FALSE(schur.reduce(random_qp(6, 0, 8, 1)));
+  EXPECT_FALSE(schur.reduce(random_qp(6, 2, 8, 1)));
 }
 
 TEST(QpSolvers, InfeasibleIsReported) {
