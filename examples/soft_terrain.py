@@ -1,20 +1,27 @@
 """Soft terrain experiments (STANCE): HyQ on compliant MuJoCo ground, rigid vs compliant contacts.
 
-    python examples/soft_terrain.py                      # everything, ~2 min, writes docs/soft_terrain/
-    python examples/soft_terrain.py --only stand scan    # parts: stand scan mismatch estimate walk
+    python examples/soft_terrain.py                      # everything, ~4 min, writes docs/soft_terrain/
+    python examples/soft_terrain.py --only stand scan    # parts: stand scan mismatch estimate walk horizon
     python examples/soft_terrain.py --quick              # shorter runs
+
+Compliant variants: "T=1 ms" is the one-tick force law (horizon = dt, the first version; trunk
+task unless marked "CoM task"), "T=20 ms" the default preview horizon (CoM task); see
+wbid.soft.controller.
 
 Parts:
   stand     standing on K = 10 kN/m, D = 200 N s/m per foot with a CoM disturbance (steps, sways):
             rigid contacts (CoM task, as the walk controller; and with the trunk task) vs
-            compliant contacts with the true K, D (penetration open loop / blended / re-synced),
-            plus compliant with the CoM task (ill-posed, see wbid.soft.controller);
-  scan      terrain stiffness 5 / 10 / 20 kN/m, mild and aggressive lateral sway;
+            compliant contacts with the true K, D: one tick (penetration open loop / blended /
+            re-synced; and with the CoM task, ill-posed) and the 20 ms horizon;
+  scan      terrain stiffness 5 / 10 / 20 kN/m and the rigid floor, mild and aggressive lateral sway;
   mismatch  compliant controller with K × 0.5, 1, 2 (D true);
   estimate  online RLS stiffness estimation, standing with the front feet on a soft patch and the
             hind feet on the rigid floor (estimates fed into the compliant contacts);
   walk      crawl 0.5 m on soft ground (rigid vs compliant), and walking from the rigid floor
-            onto a soft patch with the estimator feeding the compliant contacts.
+            onto a soft patch with the estimator feeding the compliant contacts;
+  horizon   preview horizon T = 1 … 100 ms (CoM task from 10 ms on, as position_task="auto"; and
+            20 ms with the trunk task) on the fast lateral and vertical sways, the mild sway and
+            the crawl.
 
 Outputs (``--out``): PNG figures, ``results.json`` (all metrics), ``tables.md`` (the tables of
 docs/soft_terrain.md). All metrics are measured on the simulator.
@@ -30,11 +37,14 @@ import time
 
 import numpy as np
 
-from wbid.soft import ContactModel, EstimatorParams, TerrainEstimator
+from wbid.soft import ContactModel, EstimatorParams, TerrainEstimator, auto_position_task
 from wbid.soft import plots
 from wbid.soft.experiments import Disturbance, Terrain, run_estimation, run_soft_walk, run_stand
 
 K, D = 1e4, 200.0
+DT = 1e-3  # control period = MuJoCo time step
+HORIZON = 0.02  # ContactModel's default preview horizon
+HORIZONS = (DT, 0.01, 0.02, 0.03, 0.05, 0.1)  # the horizon scan
 FEET = ("lh_foot", "lf_foot", "rh_foot", "rf_foot")
 
 DISTURBANCES = {
@@ -43,8 +53,9 @@ DISTURBANCES = {
     "sway y ±3 cm 1 Hz": Disturbance("sway", 0.03, (0, 1, 0), 1.0),
     "sway z ±2 cm 2 Hz": Disturbance("sway", 0.02, (0, 0, 1), 2.0),
     "sway y ±2 cm 3 Hz": Disturbance("sway", 0.02, (0, 1, 0), 3.0),
+    "sway z ±2 cm 3 Hz": Disturbance("sway", 0.02, (0, 0, 1), 3.0),
 }
-MILD, AGGRESSIVE = "sway y ±3 cm 1 Hz", "sway y ±2 cm 3 Hz"
+MILD, AGGRESSIVE, FAST_Z = "sway y ±3 cm 1 Hz", "sway y ±2 cm 3 Hz", "sway z ±2 cm 3 Hz"
 
 STAND_COLUMNS = [
     ("com_err_rms", "CoM RMS mm", 1e3, ".2f"), ("base_z_ptp", "z p-p mm", 1e3, ".2f"),
@@ -55,15 +66,28 @@ STAND_COLUMNS = [
 ]
 
 
+def compliant(k=K, d=D, horizon=HORIZON, **kw) -> ContactModel:
+    """Compliant contacts with preview ``horizon`` (s; DT = the one-tick model)."""
+    return ContactModel("compliant", k, d, horizon=None if horizon <= DT else horizon, **kw)
+
+
+def t_label(horizon) -> str:
+    return f"T={1e3 * horizon:g} ms"
+
+
+ONE_TICK, DEFAULT = "compliant T=1 ms blend", f"compliant {t_label(HORIZON)}, CoM task"
+
+
 def variants(k=K, d=D):
     """(label, contact model, position task) of the standing comparison."""
     return [
         ("rigid, CoM task", ContactModel("rigid"), "com"),
         ("rigid, trunk task", ContactModel("rigid"), "trunk"),
-        ("compliant open", ContactModel("compliant", k, d, sync="open"), "trunk"),
-        ("compliant blend", ContactModel("compliant", k, d, sync="blend"), "trunk"),
-        ("compliant resync", ContactModel("compliant", k, d, sync="resync"), "trunk"),
-        ("compliant blend, CoM task", ContactModel("compliant", k, d, sync="blend"), "com"),
+        ("compliant T=1 ms open", compliant(k, d, DT, sync="open"), "trunk"),
+        (ONE_TICK, compliant(k, d, DT, sync="blend"), "trunk"),
+        ("compliant T=1 ms resync", compliant(k, d, DT, sync="resync"), "trunk"),
+        ("compliant T=1 ms blend, CoM task", compliant(k, d, DT, sync="blend"), "com"),
+        (DEFAULT, compliant(k, d), "com"),
     ]
 
 
@@ -102,8 +126,8 @@ def part_stand(out, duration, report):
             rows.append(stand_row(run, dname))
             print(f"  {dname:20s} {label:28s} CoM {1e3 * run.metrics['com_err_rms']:7.2f} mm  "
                   f"({time.perf_counter() - t0:.1f} s)", flush=True)
-            if dname in (MILD, AGGRESSIVE, "step z −3 cm") and label in (
-                    "rigid, CoM task", "compliant blend", "compliant resync"):
+            if dname in (MILD, AGGRESSIVE, FAST_Z, "step z −3 cm") and label in (
+                    "rigid, CoM task", ONE_TICK, DEFAULT):
                 keep.setdefault(dname, []).append(run)
     for dname, runs in keep.items():
         slug = dname.split()[0] + "_" + dname.split()[1] + ("_fast" if "3 Hz" in dname else "")
@@ -122,7 +146,8 @@ def part_scan(out, duration, report):
         terrain = Terrain.rigid() if k is None else Terrain.soft(k, D)
         kc, dc = (9.9e4, 4.0e3) if k is None else (k, D)
         for dname in (MILD, AGGRESSIVE):
-            for label, cm, pt in (variants(kc, dc)[0], variants(kc, dc)[3]):
+            for label, cm, pt in (v for v in variants(kc, dc) if v[0] in ("rigid, CoM task", ONE_TICK,
+                                                                          DEFAULT)):
                 run = run_stand(cm, terrain, DISTURBANCES[dname], duration=duration,
                                 position_task=pt, label=label, stop_on_fall=False)
                 rows.append(stand_row(run, dname, K="rigid floor" if k is None else f"{k / 1e3:.0f} kN/m"))
@@ -137,14 +162,14 @@ def part_mismatch(out, duration, report):
     rows = []
     terrain = Terrain.soft(K, D)
     for dname in (MILD, AGGRESSIVE, "step z −3 cm"):
-        for sync in ("blend", "open"):
+        for horizon, sync in ((DT, "blend"), (DT, "open"), (HORIZON, "blend")):
             for s in (0.5, 1.0, 2.0):
-                cm = ContactModel("compliant", K * s, D, sync=sync)
-                label = f"{sync} K×{s:g}"
+                cm = compliant(K * s, D, horizon, sync=sync)
+                label = f"{t_label(horizon)} {sync if horizon == DT else 'CoM'} K×{s:g}"
                 run = run_stand(cm, terrain, DISTURBANCES[dname], duration=duration, label=label,
                                 stop_on_fall=False)
                 rows.append(stand_row(run, dname))
-                print(f"  {dname:20s} {label:14s} CoM {1e3 * run.metrics['com_err_rms']:7.2f} mm", flush=True)
+                print(f"  {dname:20s} {label:20s} CoM {1e3 * run.metrics['com_err_rms']:7.2f} mm", flush=True)
         run = run_stand(ContactModel("rigid"), terrain, DISTURBANCES[dname], duration=duration,
                         label="rigid", stop_on_fall=False)
         rows.append(stand_row(run, dname))
@@ -199,26 +224,30 @@ def part_walk(out, distance, patch_distance, report):
     results, rows = {}, []
     terrain = Terrain.soft(K, D)
     for label, cm in (("rigid", ContactModel("rigid")),
-                      ("compliant blend", ContactModel("compliant", K, D, sync="blend")),
-                      ("compliant open", ContactModel("compliant", K, D, sync="open", ground_height=None))):
+                      (ONE_TICK, compliant(horizon=DT, sync="blend")),
+                      ("compliant T=1 ms open", compliant(horizon=DT, sync="open", ground_height=None)),
+                      (DEFAULT, compliant())):
         t0 = time.perf_counter()
-        r = run_soft_walk(cm, terrain, distance=distance)
+        r = run_soft_walk(cm, terrain, distance=distance)  # position_task "auto"
         results[label] = r
         rows.append({"terrain": "soft 10 kN/m", "label": label, **r.summary})
-        print(f"  walk {label:16s} CoM RMS {1e3 * r.summary['com_err_3d_rms']:.2f} mm  "
+        print(f"  walk {label:28s} CoM RMS {1e3 * r.summary['com_err_3d_rms']:.2f} mm  "
               f"({time.perf_counter() - t0:.1f} s)", flush=True)
     p = plots.plot_walk_comparison(results, out / "walk_soft.png",
                                    title=f"crawl {distance:g} m on K = {K:.0f} N/m, D = {D:.0f} N s/m")
     print(f"  figure {p}")
     # walking from the rigid floor onto a soft patch, estimator feeding the compliant contacts
     x0 = 0.45
-    est = TerrainEstimator(FEET, EstimatorParams())
     prior = EstimatorParams()
-    t0 = time.perf_counter()
-    r = run_soft_walk(ContactModel("compliant", prior.k0, prior.d0, sync="blend"), Terrain.front_soft(K, D, x0=x0),
-                      distance=patch_distance, estimator=est)
-    rows.append({"terrain": f"rigid → soft patch (x > {x0} m)", "label": "compliant + estimator", **r.summary})
-    print(f"  walk onto patch: CoM RMS {1e3 * r.summary['com_err_3d_rms']:.2f} mm ({time.perf_counter() - t0:.1f} s)")
+    for horizon in (DT, HORIZON):  # the estimator table and figure: the last (default) one
+        est = TerrainEstimator(FEET, prior)
+        t0 = time.perf_counter()
+        r = run_soft_walk(compliant(prior.k0, prior.d0, horizon, sync="blend"), Terrain.front_soft(K, D, x0=x0),
+                          distance=patch_distance, estimator=est)
+        rows.append({"terrain": f"rigid → soft patch (x > {x0} m)",
+                     "label": f"compliant {t_label(horizon)} + estimator", **r.summary})
+        print(f"  walk onto patch, {t_label(horizon)}: CoM RMS {1e3 * r.summary['com_err_3d_rms']:.2f} mm "
+              f"({time.perf_counter() - t0:.1f} s)", flush=True)
     p = plots.plot_walk_estimation(r, out / "estimator_walk.png", x0,
                                    title=f"walking {patch_distance:g} m from the rigid floor onto a 10 kN/m patch")
     print(f"  figure {p}")
@@ -240,15 +269,54 @@ def part_walk(out, distance, patch_distance, report):
                      f"{est[f].stiffness:.4g} | {kt_end:.4g} |")
     report.append(f"\n### Crawl on soft ground ({distance:g} m) and onto a soft patch ({patch_distance:g} m)\n")
     report.append(table(rows, WALK_KEYS, keys=("terrain", "label")))
-    report.append("\nEstimator while walking onto the patch:\n")
+    report.append(f"\nEstimator while walking onto the patch ({t_label(HORIZON)}):\n")
     report.append("\n".join(lines))
     return rows + est_rows
+
+
+HORIZON_COLUMNS = [c for c in STAND_COLUMNS if c[0] in (
+    "com_err_rms", "base_z_ptp", "roll_ptp", "pitch_ptp", "force_err_rms", "slip_max", "tau_max",
+    "qp_failures", "fell")]
+
+
+def part_horizon(out, duration, distance, report):
+    """Rigid vs the preview horizon T (position_task "auto": trunk task below 10 ms, CoM task
+    from 10 ms on; plus 20 ms with the trunk task, which isolates the horizon from the task)."""
+    models = [(None, ContactModel("rigid"), "com")]
+    for T in HORIZONS:
+        cm = compliant(horizon=T)
+        models.append((T, cm, auto_position_task(cm, DT)))
+    models.append((HORIZON, compliant(), "trunk"))
+    terrain = Terrain.soft(K, D)
+    stand_rows, walk_rows = [], []
+    for dname in (AGGRESSIVE, FAST_Z, MILD, f"crawl {distance:g} m"):
+        for T, cm, pt in models:
+            task = "CoM" if pt == "com" else pt
+            label = "rigid" if T is None else f"compliant {t_label(T)}, {task} task"
+            row = {"disturbance": dname, "label": label, "horizon": T, "task": task}
+            if dname in DISTURBANCES:
+                m = run_stand(cm, terrain, DISTURBANCES[dname], duration=duration, position_task=pt,
+                              label=label, stop_on_fall=False).metrics
+                rows, rms = stand_rows, m["com_err_rms"]
+            else:
+                m = run_soft_walk(cm, terrain, distance=distance, position_task=pt).summary
+                rows, rms = walk_rows, m["com_err_3d_rms"]
+            rows.append({**row, **m, "com_rms": rms})
+            print(f"  {dname:20s} {label:32s} CoM RMS {1e3 * rms:7.2f} mm", flush=True)
+    p = plots.plot_horizon_scan(stand_rows + walk_rows, out / "horizon.png")
+    print(f"  figure {p}")
+    report.append("\n### Preview horizon scan (K = 10 kN/m, D = 200 N s/m, blend; position_task \"auto\": "
+                  "trunk task below T = 10 ms, CoM task from 10 ms on)\n")
+    report.append(table(stand_rows, HORIZON_COLUMNS))
+    report.append("")
+    report.append(table(walk_rows, WALK_KEYS))
+    return stand_rows + walk_rows
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(pathlib.Path(__file__).resolve().parent.parent / "docs" / "soft_terrain"))
-    ap.add_argument("--only", nargs="*", default=["stand", "scan", "mismatch", "estimate", "walk"])
+    ap.add_argument("--only", nargs="*", default=["stand", "scan", "mismatch", "estimate", "walk", "horizon"])
     ap.add_argument("--quick", action="store_true", help="shorter runs (2.5 s stands, 0.3 m walks)")
     args = ap.parse_args(argv)
     out = pathlib.Path(args.out)
@@ -262,6 +330,7 @@ def main(argv=None):
         "mismatch": lambda: part_mismatch(out, dur, report),
         "estimate": lambda: part_estimate(out, dur, report),
         "walk": lambda: part_walk(out, 0.3 if args.quick else 0.5, 0.8 if args.quick else 1.2, report),
+        "horizon": lambda: part_horizon(out, dur, 0.3 if args.quick else 0.5, report),
     }
     for name in args.only:
         print(f"[{name}]", flush=True)

@@ -50,6 +50,48 @@ def test_single_body_on_spring_damper_matches_hand_derivation(formulation):
     assert f == pytest.approx(contact.model_force(contact.penetration, contact.penetration_rate), rel=1e-12)
 
 
+@pytest.mark.parametrize("formulation", ["full", "reduced"])
+def test_preview_horizon_matches_hand_derivation(formulation):
+    """With horizon T the law is imposed at t + T, the foot's acceleration held over T:
+    f = K (eps + T eps_dot + T^2 eps_ddot) + D (eps_dot + T eps_ddot), eps_ddot = -z''. The
+    propagation stays one tick (advance uses dt)."""
+    eps1, rate = 0.01, 0.2
+    q = np.array([0.0, 0.0, H - eps1, 0, 0, 0, 1])
+    sols = {}
+    for T in (None, DT, 0.02):
+        _, ctrl, contact = _block(formulation)
+        if T is not None:
+            contact.horizon = T
+        assert contact.horizon == (DT if T is None else T)
+        contact.set_penetration(eps1, rate)
+        sol = ctrl.step(q, np.zeros(6))
+        assert sol.ok, sol.message
+        sols[T] = (sol.qdd.copy(), ctrl.contact_force("foot").copy())
+        T = contact.horizon
+        # m z'' = f - m g  =>  (m + K T^2 + D T) z'' = K (eps + T eps_dot) + D eps_dot - m g.
+        zdd = (K * (eps1 + T * rate) + D * rate - M * G) / (M + K * T**2 + D * T)
+        f = K * (eps1 + T * rate - T**2 * zdd) + D * (rate - T * zdd)
+        assert f == pytest.approx(M * (zdd + G), rel=1e-12)
+        assert sol.qdd[2] == pytest.approx(zdd, abs=1e-9)
+        np.testing.assert_allclose(sol.qdd[[0, 1, 3, 4, 5]], 0, atol=1e-9)
+        np.testing.assert_allclose(ctrl.contact_force("foot"), [0, 0, f], atol=1e-9 * f)
+        assert contact.penetration == pytest.approx(eps1 + DT * rate - DT**2 * zdd, abs=1e-15)
+    # T = dt is the one-tick model (the row of the test above), bit for bit the default.
+    c = K + D / DT
+    assert sols[DT][0][2] == pytest.approx((c * (eps1 + DT * rate) - D / DT * eps1 - M * G) / (M + c * DT**2),
+                                           abs=1e-9)
+    for a, b in zip(sols[None], sols[DT]):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_preview_horizon_must_cover_one_tick():
+    _, _, contact = _block()
+    for T in (0.5 * DT, 0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError):
+            contact.horizon = T
+    assert contact.horizon == DT
+
+
 def test_drop_on_soft_ground_settles_at_static_deflection():
     """Integrating the body with the scheme the contact assumes (position Verlet), the propagated
     penetration equals the true one and settles at m g / K."""

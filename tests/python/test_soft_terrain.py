@@ -3,7 +3,7 @@ MuJoCo on a compliant floor built with the soft-ground design rule.
 
 Everything asserted on the robot's behaviour is measured on the simulator (MuJoCo's CoM, base
 pose, foot sites, contact forces and the contact rows' actual stiffness), not on the
-controller's own output. About 7 s in total.
+controller's own output. About 10 s in total.
 """
 
 import numpy as np
@@ -40,7 +40,13 @@ def test_rls_recovers_stiffness_damping_and_surface_from_synthetic_samples():
 def test_soft_walk_controller_builds_compliant_contacts_and_keeps_force_on_stiffness_change():
     wc = SoftWalkController("hyq", contact_model=ContactModel("compliant", K, D))
     assert all(isinstance(wc.contacts[f], wbid.CompliantContact) for f in wc.feet)
-    assert wc.position_task == "trunk"
+    assert all(wc.contacts[f].horizon == 0.02 for f in wc.feet)  # the default preview horizon
+    assert wc.position_task == "com"  # "auto": the CoM task from a 10 ms horizon on
+    for T, task in ((None, "trunk"), (5e-3, "trunk"), (0.01, "com")):
+        one = SoftWalkController("hyq", contact_model=ContactModel("compliant", K, D, horizon=T))
+        assert one.position_task == task and one.contacts["lf_foot"].horizon == (T or 1e-3)
+    with pytest.raises(ValueError):
+        ContactModel("compliant", K, D, horizon=0.0)
     q = reference_configuration(wc.config)
     wc.start(q, np.zeros(wc.robot.nv))
     c = wc.contacts["lf_foot"]
@@ -80,25 +86,47 @@ def test_estimator_converges_within_20_percent_on_each_foot(estimation):
     assert run.metrics["com_err_rms"] < 3e-3
 
 
+def _stand_metrics(dist, models, duration=3.0):
+    """run_stand metrics on K = 10 kN/m ground of each contact model (label → model)."""
+    return {k: run_stand(cm, Terrain.soft(K, D), dist, duration=duration, stop_on_fall=False).metrics
+            for k, cm in models.items()}
+
+
 @pytest.fixture(scope="module")
 def aggressive_sway():
-    """Lateral CoM sway ±2 cm at 3 Hz (7 m/s² peak) on K = 10 kN/m ground."""
-    terrain = Terrain.soft(K, D)
-    dist = Disturbance("sway", 0.02, (0.0, 1.0, 0.0), 3.0)
-    rigid = run_stand(ContactModel("rigid"), terrain, dist, duration=3.0, stop_on_fall=False)
-    compliant = run_stand(ContactModel("compliant", K, D, sync="blend"), terrain, dist, duration=3.0)
-    return rigid.metrics, compliant.metrics
+    """Lateral CoM sway ±2 cm at 3 Hz (7 m/s² peak) on K = 10 kN/m ground: rigid contacts, the
+    one-tick compliant model (trunk task) and the default 20 ms horizon (CoM task)."""
+    return _stand_metrics(Disturbance("sway", 0.02, (0.0, 1.0, 0.0), 3.0), {
+        "rigid": ContactModel("rigid"),
+        "one tick": ContactModel("compliant", K, D, sync="blend", horizon=None),
+        "horizon": ContactModel("compliant", K, D, sync="blend")})
 
 
-def test_compliant_controller_beats_rigid_on_soft_ground_under_aggressive_sway(aggressive_sway):
-    rigid, comp = aggressive_sway
-    print("\nrigid", rigid, "\ncompliant", comp)
+@pytest.mark.parametrize("variant", ["one tick", "horizon"])
+def test_compliant_controller_beats_rigid_on_soft_ground_under_aggressive_sway(aggressive_sway,
+                                                                               variant):
+    rigid, comp = aggressive_sway["rigid"], aggressive_sway[variant]
+    print("\nrigid", rigid, f"\ncompliant {variant}", comp)
+    assert rigid["fell"]
     assert not comp["fell"] and comp["qp_failures"] == 0
     assert comp["com_err_rms"] < 0.5 * rigid["com_err_rms"]
     assert comp["base_z_ptp"] < 0.5 * rigid["base_z_ptp"]
     assert comp["roll_ptp"] < 0.5 * rigid["roll_ptp"] and comp["pitch_ptp"] < 0.5 * rigid["pitch_ptp"]
-    # the QP's normal forces are the ones the terrain delivers (rigid: they are not)
-    assert comp["force_err_rms"] < 0.2 * rigid["force_err_rms"]
+    if variant == "one tick":
+        # the QP's normal forces are the ones the terrain delivers (rigid: they are not); with a
+        # horizon they are the ones planned for t + T, which the terrain delivers only later
+        assert comp["force_err_rms"] < 0.2 * rigid["force_err_rms"]
+
+
+def test_horizon_controller_beats_rigid_under_fast_vertical_sway():
+    """CoM sway ±2 cm vertically at 3 Hz: the load on every foot changes by ±7 m/s² · m, which
+    on 10 kN/m ground needs the feet to travel; both stand, the compliant controller (20 ms
+    horizon, CoM task) tracks with a smaller CoM error."""
+    m = _stand_metrics(Disturbance("sway", 0.02, (0.0, 0.0, 1.0), 3.0),
+                       {"rigid": ContactModel("rigid"), "compliant": ContactModel("compliant", K, D)})
+    print("\n", m)
+    assert all(not r["fell"] and r["qp_failures"] == 0 for r in m.values())
+    assert m["compliant"]["com_err_rms"] < 0.75 * m["rigid"]["com_err_rms"]
 
 
 def test_compliant_controller_tracks_a_mild_sway_like_the_rigid_one():
@@ -120,8 +148,8 @@ def test_compliant_crawl_on_soft_ground():
     s = r.summary
     assert not s["fell"] and s["qp_failures"] == 0
     assert s["distance"] >= 0.28
-    assert s["com_err_3d_rms"] < 0.01
-    assert s["foot_slip_max"] < 0.01
+    assert s["com_err_3d_rms"] < 1e-3  # rigid controller: 0.28 mm
+    assert s["foot_slip_max"] < 0.015  # foot site, includes the sphere's rolling (rigid: 8 mm)
 
 
 def test_cli_options():
@@ -131,7 +159,9 @@ def test_cli_options():
     a = p.parse_args(["--terrain", "soft", "--contact-model", "compliant", "--stiffness", "2e4",
                       "--damping", "300"])
     cm = contact_model_from_args(a)
-    assert cm.compliant and cm.stiffness == 2e4 and cm.damping == 300
+    assert cm.compliant and cm.stiffness == 2e4 and cm.damping == 300 and cm.horizon == 0.02
+    one_tick = p.parse_args(["--contact-model", "compliant", "--contact-horizon", "0"])
+    assert contact_model_from_args(one_tick).horizon is None
     t = make_terrain(a)
     assert t.ground.stiffness == 2e4 and t.ground.damping == 300
     d = p.parse_args([])

@@ -9,7 +9,7 @@
   ``--damping``) for ``wbid walk``.
 """
 
-from .controller import ContactModel, SoftWalkController, make_contact  # noqa: F401
+from .controller import ContactModel, SoftWalkController, auto_position_task, make_contact  # noqa: F401
 from .estimator import EstimatorParams, FootStiffnessEstimator, TerrainEstimator  # noqa: F401
 
 __all__ = [
@@ -18,5 +18,6 @@ __all__ = [
     "FootStiffnessEstimator",
     "SoftWalkController",
     "TerrainEstimator",
+    "auto_position_task",
     "make_contact",
 ]

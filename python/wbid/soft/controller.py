@@ -23,19 +23,27 @@ The measured penetration is ``ground_height + foot_radius − z_foot`` (foot sph
 the ground height per foot known (``ContactModel.ground_height``, a terrain map) or taken at the
 last touchdown.
 
-The position task. With compliant contacts the CoM acceleration is fixed by the contact forces
-(m c̈ = Σ f + m g) and those are fixed by the penetration state: the QP can change them within a
-tick only through dt² (K + D/dt) ε̈ ≈ 0.2 N per m/s² of foot acceleration, so an acceleration-level
-CoM task makes it demand hundreds of m/s² of foot acceleration (torques saturate, the stance
-becomes unstable). The trunk, however, is pushed by the legs and stays controllable:
-``position_task="trunk"`` replaces the CoM task by a trunk-position task (same gains, reference =
-CoM reference + the trunk−CoM offset; the offset is the current one, re-measured every tick, so
-the CoM follows its reference at the position level while the acceleration-level task acts on the
-trunk; ``"trunk-fixed"`` keeps the initial offset). Only the vertical CoM acceleration is ill-posed:
-horizontally the CoM is driven by the friction forces, which stay free variables (tangential
-motion rigid); ``"split"`` keeps the CoM task on x, y (mask) and uses the trunk task (live
-offset) on z only (measured: worse than "trunk" in the crawl, 19 vs 3.5 mm CoM RMS). ``"auto"``
-(default) picks "com" for rigid contacts and "trunk" for compliant ones.
+The preview horizon (``ContactModel.horizon``, T). The one-tick law (T = dt) leaves the QP
+dt² (K + D/dt) ε̈ ≈ 0.2 N of normal force per m/s² of foot acceleration (K = 10 kN/m,
+D = 200 N s/m, 1 kHz): the contact forces, hence the CoM acceleration (m c̈ = Σ f + m g), are in
+effect fixed by the penetration state. With T the law is imposed at t + T with the foot's normal
+acceleration held over T, f_n = K (ε + T ε̇ + T² ε̈) + D (ε̇ + T ε̈), so the QP trades K T² + D T
+(8 N at T = 20 ms) per m/s²: T interpolates between the terrain model (T = dt) and the rigid
+contact (T → ∞, ε̈ → 0). Default T = 20 ms (docs/soft_terrain.md: horizon scan); None = one tick.
+
+The position task. With the one-tick law an acceleration-level CoM task makes the QP demand
+hundreds of m/s² of foot acceleration (torques saturate, the stance becomes unstable). The trunk,
+however, is pushed by the legs and stays controllable: ``position_task="trunk"`` replaces the CoM
+task by a trunk-position task (same gains, reference = CoM reference + the trunk−CoM offset; the
+offset is the current one, re-measured every tick, so the CoM follows its reference at the
+position level while the acceleration-level task acts on the trunk; ``"trunk-fixed"`` keeps the
+initial offset). Only the vertical CoM acceleration is ill-posed: horizontally the CoM is driven
+by the friction forces, which stay free variables (tangential motion rigid); ``"split"`` keeps
+the CoM task on x, y (mask) and uses the trunk task (live offset) on z only (measured: worse than
+"trunk" in the one-tick crawl, 19.3 vs 3.4 mm CoM RMS). With a horizon of 10 ms or more the CoM
+task is well posed again (and tracks better than the trunk task, except in the fastest lateral
+sway). ``"auto"`` (default) picks "com" for rigid contacts and compliant ones with T ≥ 10 ms,
+"trunk" for shorter horizons.
 """
 
 from __future__ import annotations
@@ -47,7 +55,7 @@ import numpy as np
 
 from ..walk import WalkController
 
-__all__ = ["ContactModel", "SoftWalkController", "make_contact"]
+__all__ = ["ContactModel", "SoftWalkController", "auto_position_task", "make_contact"]
 
 KINDS = ("rigid", "compliant")
 POSITION_TASKS = ("com", "split", "trunk", "trunk-fixed")
@@ -75,7 +83,11 @@ class ContactModel:
             state: a foot touching down at speed already carries D ε̇. The upper bound of a
             compliant contact is raised to what it can reach this tick with a normal foot
             acceleration of at most ``relax_accel`` (m/s²):
-            f_max ← max(f_max, f₀ − dt (K dt + D) relax_accel), f₀ the force with ε̈ = 0.
+            f_max ← max(f_max, f₀ − T (K T + D) relax_accel), f₀ the force with ε̈ = 0.
+        horizon: preview horizon T (s) of the compliant force law (``CompliantContact.horizon``,
+            module doc); None (or T < dt) = the control period, the exact one-tick model. A longer
+            T lets the QP choose the force the terrain will deliver T later (the legs move to
+            produce it); T → ∞ is the rigid contact.
     """
 
     kind: str = "rigid"
@@ -86,6 +98,7 @@ class ContactModel:
     ground_height: Optional[float] = 0.0
     init: str = "force"
     relax_accel: float = 50.0
+    horizon: Optional[float] = 0.02
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -98,14 +111,26 @@ class ContactModel:
             raise ValueError("compliant contacts need stiffness > 0 and damping >= 0")
         if not 0.0 <= self.blend <= 1.0:
             raise ValueError("blend must be in [0, 1]")
+        if self.horizon is not None and not self.horizon > 0:
+            raise ValueError("horizon must be > 0 (or None)")
 
     @property
     def compliant(self) -> bool:
         return self.kind == "compliant"
 
+    def horizon_at(self, dt: float) -> float:
+        """The horizon the compliant contacts use at control period ``dt`` (at least one tick)."""
+        return dt if self.horizon is None else max(dt, self.horizon)
+
     def scaled(self, k_scale: float = 1.0, d_scale: float = 1.0) -> "ContactModel":
         """The same model with K and D scaled (mismatch studies)."""
         return dataclasses.replace(self, stiffness=self.stiffness * k_scale, damping=self.damping * d_scale)
+
+
+def auto_position_task(model: ContactModel, dt: float) -> str:
+    """The position task ``"auto"`` picks: "com", except "trunk" for compliant contacts with a
+    horizon below 10 ms (too little lever on the normal forces for the CoM task, module doc)."""
+    return "trunk" if model.compliant and model.horizon_at(dt) < 0.01 else "com"
 
 
 def make_contact(robot, foot: str, model: ContactModel, mu: float, f_max: float, dt: float = 1e-3):
@@ -115,6 +140,7 @@ def make_contact(robot, foot: str, model: ContactModel, mu: float, f_max: float,
 
     if model.compliant:
         c = wbid.CompliantContact(robot, foot, model.stiffness, model.damping, dt=dt, name=foot, mu=mu)
+        c.horizon = model.horizon_at(dt)
     else:
         c = wbid.PointContact(robot, foot, name=foot, mu=mu)
     c.friction_cone = wbid.FrictionCone(mu, 4, wbid.ConeApproximation.Inner)
@@ -181,7 +207,7 @@ class SoftWalkController(WalkController):
         self.contact_model = contact_model if contact_model is not None else ContactModel()
         self.dt = float(dt)
         if position_task == "auto":
-            position_task = "trunk" if self.contact_model.compliant else "com"
+            position_task = auto_position_task(self.contact_model, self.dt)
         if position_task not in POSITION_TASKS:
             raise ValueError(f"position_task must be one of {POSITION_TASKS} or auto, got {position_task!r}")
         self.position_task = position_task
@@ -329,16 +355,15 @@ class SoftWalkController(WalkController):
         reach this tick (``ContactModel.relax_accel``); the requested bound is the one the walk
         controller set (``load · f_nominal``)."""
         a = self.contact_model.relax_accel
-        dt = self.dt
         for f in self.feet:
             if not self.ctrl.has_contact(f):
                 continue
             c = self.contacts[f]
             target = self._fmax_target.get(f, c.max_normal_force)
-            K, D = c.stiffness, c.damping
+            K, D, T = c.stiffness, c.damping, c.horizon
             e1, rate = c.penetration, c.penetration_rate
-            f0 = K * (e1 + dt * rate) + D * rate  # force with zero normal foot acceleration
-            reach = f0 - dt * (K * dt + D) * a
+            f0 = K * (e1 + T * rate) + D * rate  # force with zero normal foot acceleration
+            reach = f0 - T * (K * T + D) * a
             c.set_normal_force_bounds(0.0, max(target, reach))
 
     def set_reference(self, ref, com_offset=None) -> None:

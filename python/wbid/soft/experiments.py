@@ -307,7 +307,8 @@ def run_stand(
 def _label(cm: ContactModel) -> str:
     if not cm.compliant:
         return "rigid"
-    return f"compliant K={cm.stiffness:.3g} D={cm.damping:.3g} ({cm.sync})"
+    T = "1 tick" if cm.horizon is None else f"T={1e3 * cm.horizon:g} ms"
+    return f"compliant K={cm.stiffness:.3g} D={cm.damping:.3g} ({cm.sync}, {T})"
 
 
 def stand_metrics(logs: dict, effort_limit: np.ndarray, transient: float, fell: bool = False,

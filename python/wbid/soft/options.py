@@ -1,13 +1,14 @@
 """Command-line options for soft terrain and the contact model of ``wbid walk``.
 
-    wbid walk --terrain soft --stiffness 1e4 --damping 200 --contact-model compliant
+    wbid walk --terrain soft --stiffness 1e4 --damping 200 --contact-model compliant [--contact-horizon 0.02]
 
 ``--terrain soft|rigid``: MuJoCo floor, rigid default or a compliant floor of K (N/m per foot) and
 D (N s/m per foot) built with the design rule of :mod:`wbid.sim.ground`;
 ``--contact-model rigid|compliant``: the controller's stance contacts (PointContact or
 CompliantContact with the same K, D — the true ones, scaled by ``--model-stiffness-scale``);
 ``--penetration-sync open|blend|resync``: how the compliant contacts' propagated penetration is
-corrected (see :mod:`wbid.soft.controller`).
+corrected; ``--contact-horizon T``: preview horizon of the compliant force law (s; 0 = one tick;
+see :mod:`wbid.soft.controller`).
 
 The CLI calls :func:`add_soft_arguments` on its ``walk`` sub-parser and runs the walk through
 :func:`run_walk_from_args` (same keyword arguments as :func:`wbid.walk.run_walk`).
@@ -33,6 +34,8 @@ def add_soft_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentPars
                    help="compliant contacts use K × this (mismatch studies)")
     g.add_argument("--penetration-sync", choices=["open", "blend", "resync"], default="blend",
                    help="compliant contacts: penetration open loop, blended with, or reset to the measured one")
+    g.add_argument("--contact-horizon", type=float, default=0.02,
+                   help="compliant contacts: preview horizon T of the force law (s; 0 = one control tick)")
     return parser
 
 
@@ -42,7 +45,8 @@ def soft_options(args) -> dict:
     return dict(terrain=get("terrain", "rigid"), contact_model=get("contact_model", "rigid"),
                 stiffness=float(get("stiffness", 1e4)), damping=float(get("damping", 200.0)),
                 model_stiffness_scale=float(get("model_stiffness_scale", 1.0)),
-                penetration_sync=get("penetration_sync", "blend"))
+                penetration_sync=get("penetration_sync", "blend"),
+                contact_horizon=float(get("contact_horizon", 0.02)))
 
 
 def make_terrain(args):
@@ -64,7 +68,8 @@ def contact_model_from_args(args):
     K, D = o["stiffness"], o["damping"]
     if o["terrain"] == "rigid" and K == 1e4 and D == 200.0:
         K, D = 1e5, 4e3
-    return ContactModel("compliant", K * o["model_stiffness_scale"], D, sync=o["penetration_sync"])
+    return ContactModel("compliant", K * o["model_stiffness_scale"], D, sync=o["penetration_sync"],
+                        horizon=o["contact_horizon"] or None)  # 0: None, the one-tick model
 
 
 def run_walk_from_args(args, config_name="hyq", **run_walk_kwargs):

@@ -8,9 +8,10 @@ from typing import Sequence
 import numpy as np
 
 __all__ = ["plot_stand_comparison", "plot_mismatch", "plot_estimation", "plot_walk_estimation",
-           "plot_walk_comparison"]
+           "plot_walk_comparison", "plot_horizon_scan"]
 
-COLORS = ["tab:red", "tab:blue", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:gray"]
+COLORS = ["tab:red", "tab:blue", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:gray",
+          "tab:pink", "tab:olive", "tab:cyan"]
 
 
 def _plt():
@@ -163,6 +164,38 @@ def plot_walk_comparison(results: dict, path, title: str = "crawl on soft ground
     ax[0].legend(fontsize=8)
     for a in ax:
         a.grid(alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_horizon_scan(rows: Sequence[dict], path, title: str = "preview horizon scan"):
+    """One panel per scenario (``row["disturbance"]``): CoM RMS (``row["com_rms"]``, m) against the
+    horizon (``row["horizon"]``, s) per position task (``row["task"]``), the rigid controller
+    (horizon None) as a horizontal line; runs that fell are crossed."""
+    plt = _plt()
+    scenarios = list(dict.fromkeys(r["disturbance"] for r in rows))
+    fig, ax = plt.subplots(1, len(scenarios), figsize=(3.6 * len(scenarios), 3.8), squeeze=False)
+    for a, sc in zip(ax[0], scenarios):
+        mine = [r for r in rows if r["disturbance"] == sc]
+        for r in mine:
+            if r["horizon"] is None:
+                a.axhline(1e3 * r["com_rms"], color="k", ls="--", lw=1,
+                          label="rigid" + (" (fell)" if r["fell"] else ""))
+        for i, task in enumerate(dict.fromkeys(r["task"] for r in mine if r["horizon"] is not None)):
+            pts = sorted((r["horizon"], r["com_rms"], r["fell"]) for r in mine
+                         if r["horizon"] is not None and r["task"] == task)
+            T, e, fell = (np.array(v) for v in zip(*pts))
+            c = COLORS[(i + 1) % len(COLORS)]
+            a.plot(1e3 * T, 1e3 * e, "o-", color=c, lw=1, ms=4, label=f"compliant, {task} task")
+            a.plot(1e3 * T[fell], 1e3 * e[fell], "x", color="k", ms=9)
+        a.set_xscale("log")
+        a.set_yscale("log")
+        a.set_xlabel("horizon T (ms)")
+        a.set_title(sc, fontsize=9)
+        a.grid(alpha=0.3, which="both")
+    ax[0, 0].set_ylabel("CoM RMS error (mm)  (× fell)")
+    ax[0, 0].legend(fontsize=7)
     fig.suptitle(title)
     fig.tight_layout()
     return _save(fig, path)
