@@ -210,24 +210,34 @@ Solution& Controller::solve_qp() {
   for (size_t i = 0; i < constraints_.size() && i < 32; ++i) mask |= unsigned(constraints_[i]->enabled()) << i;
   Solution* sol = nullptr;
   Timings before;  // of this tick's work outside the returned solve
-  if (settings_.screen_constraints && mask != 0) {
+  before.build = micros(t0, Clock::now());
+  const bool screen = settings_.screen_constraints && mask != 0;
+  // On the first tick of a set of contacts both problems are built, so that a limit that binds
+  // later allocates nothing. While a limit binds (it did in the last solve), no screening.
+  const bool warm = screen && find_workspace(0) && find_workspace(mask);
+  if (screen && (!warm || !limits_bind_)) {
+    const auto t1 = Clock::now();
     if (screened_rows_.size() < constraints_.size()) screened_rows_.resize(constraints_.size());
     for (size_t i = 0; i < constraints_.size(); ++i)
       if (constraints_[i]->enabled()) constraints_[i]->compute(state_, contacts_, screened_rows_[i]);
-    // On the first tick of a set of contacts both problems are built, so that a limit that
-    // binds later allocates nothing.
-    const bool warm = find_workspace(0) && find_workspace(mask);
-    before.build = micros(t0, Clock::now());
+    before.build += micros(t1, Clock::now());
     sol = &solve_in(workspace(0), no_constraints_);
-    if (!warm || !sol->ok() || !satisfies_constraints(*sol)) {
+    if (warm && sol->ok() && satisfies_constraints(*sol)) {
+      limits_bind_ = false;
+    } else {
       before.build += sol->timings.build;
       before.solve = sol->timings.solve;
       sol = nullptr;
     }
-  } else {
-    before.build = micros(t0, Clock::now());
   }
-  if (!sol) sol = &solve_in(workspace(mask), constraints_);  // a limit binds (or no screening)
+  if (!sol) {  // a limit binds (or no screening)
+    sol = &solve_in(workspace(mask), constraints_);
+    limits_bind_ = false;
+    const auto& active = current_->result.active;
+    if (sol->ok())
+      for (const auto& block : current_->formulation.inequality_blocks())
+        if (block.constraint && active.segment(block.start, block.size).any()) limits_bind_ = true;
+  }
   sol->timings.build += before.build;
   sol->timings.solve += before.solve;
   sol->timings.update = update_time_;

@@ -34,7 +34,8 @@ struct ControllerSettings {
   bool eliminate_contacts = true;
   /// Solve first without the constraints (torque, joint and user limits; not the friction cones)
   /// and keep that solution when it satisfies them, else solve again with them: the same
-  /// solution (the problem is convex), a smaller QP on the ticks where no limit binds.
+  /// solution (the problem is convex), a smaller QP on the ticks where no limit binds. While a
+  /// limit binds (it did at the last tick) the whole problem is solved at once.
   bool screen_constraints = true;
 };
 
@@ -130,6 +131,7 @@ class Controller {
   std::vector<std::shared_ptr<Constraint>> constraints_;
   const std::vector<std::shared_ptr<Constraint>> no_constraints_;  // the screening pass
   std::vector<LinearRows> screened_rows_;                          // one per constraint
+  bool limits_bind_ = false;  // a constraint was active in the last whole solve
   std::shared_ptr<TorqueLimits> torque_limits_;
   std::shared_ptr<JointLimits> joint_limits_;
   std::shared_ptr<ForceRegularization> force_regularization_;
