@@ -17,9 +17,18 @@ bool well_conditioned(const LU& lu) {
 /// E = A_L⁻¹ A_b, c = A_L⁻¹ r for a leg of N rows (its rows of A start at `row`).
 template <int N, typename Leg, typename LegE, typename LegC>
 bool solve_leg(const Leg& AL, const MatrixXd& A, const VectorXd& b, int row, LegE& E, LegC& c) {
-  const Eigen::PartialPivLU<Eigen::Matrix<double, N, N>> lu(AL);
-  if (!well_conditioned(lu)) return false;
-  const Eigen::Matrix<double, N, N> inv = lu.inverse();
+  Eigen::Matrix<double, N, N> inv;
+  if constexpr (N == 3) {  // cofactors; |det| against Hadamard's bound Π ‖column‖
+    const Eigen::Matrix3d L = AL;
+    double det = 0.0;
+    bool invertible = false;
+    L.computeInverseAndDetWithCheck(inv, det, invertible, 0.0);
+    if (!(std::abs(det) > 1e-9 * L.col(0).norm() * L.col(1).norm() * L.col(2).norm())) return false;
+  } else {
+    const Eigen::PartialPivLU<Eigen::Matrix<double, N, N>> lu(AL);
+    if (!well_conditioned(lu)) return false;
+    inv = lu.inverse();
+  }
   E.noalias() = inv * A.block<N, 6>(row, 0);
   c.noalias() = inv * b.segment<N>(row);
   return true;
@@ -98,17 +107,15 @@ bool ContactElimination::setup(const RobotModel& robot, const ContactSet& contac
   ZbB_.setZero(nb_, nz_ + 1);
   Zb_.setZero(nb_, nz_);
   X_.setZero(n_basic, nz_);
-  bt_.setZero(nb_);
-  qb0_.setZero(nb_);
   yB0_.setZero(n_basic);
   return true;
 }
 
 bool ContactElimination::factor(const MatrixXd& A, const VectorXd& b) {
   if (A.cols() != n_ || A.rows() != basic_.size()) return false;
-  // Legs: q̈_L = c − E q̈_b.
-  Mt_ = A.topLeftCorner(nb_, nb_);
-  bt_ = b.head(nb_);
+  // Legs: q̈_L = c − E q̈_b. (The base block is 6x6: setup checked it; fixed sizes below.)
+  Mt_ = A.topLeftCorner<6, 6>();
+  Vector6d bt = b.head<6>();
   for (Leg& leg : legs_) {
     for (int a = 0; a < leg.rows; ++a)
       for (int k = 0; k < leg.rows; ++k) leg.AL(a, k) = A(leg.row + a, leg.dofs[k]);
@@ -125,26 +132,30 @@ bool ContactElimination::factor(const MatrixXd& A, const VectorXd& b) {
     }
     // Base rows: M̃ = A_0b − Σ A_0L E, b̃ = b_0 − Σ A_0L c.
     for (int k = 0; k < leg.rows; ++k) {
-      const auto a0 = A.col(leg.dofs[k]).head(nb_);
+      const auto a0 = A.col(leg.dofs[k]).head<6>();
       Mt_.noalias() -= a0 * leg.E.row(k);
-      bt_.noalias() -= a0 * leg.c[k];
+      bt.noalias() -= a0 * leg.c[k];
     }
   }
   // [Z_b, q̈_b0] = M̃⁻¹ [−A_0N, b̃].
-  for (int k = 0; k < nz_; ++k) ZbB_.col(k) = -A.col(free_[k]).head(nb_);
-  ZbB_.col(nz_) = bt_;
+  for (int k = 0; k < nz_; ++k) ZbB_.col(k) = -A.col(free_[k]).head<6>();
+  ZbB_.col(nz_) = bt;
   if (!solve_base_block(Mt_, ZbB_)) return false;
   Zb_ = ZbB_.leftCols(nz_);
-  qb0_ = ZbB_.col(nz_);
+  const Vector6d qb0 = ZbB_.col(nz_);
   // y_B = y_B0 + X z.
-  X_.topRows(nb_) = Zb_;
-  yB0_.head(nb_) = qb0_;
-  int r = nb_;
+  X_.topRows<6>() = Zb_;
+  yB0_.head<6>() = qb0;
   for (const Leg& leg : legs_) {
-    X_.middleRows(r, leg.rows).noalias() = -leg.E.lazyProduct(Zb_);  // inner dimension 6
-    yB0_.segment(r, leg.rows) = leg.c;
-    yB0_.segment(r, leg.rows).noalias() -= leg.E * qb0_;
-    r += leg.rows;
+    if (leg.rows == 3) {
+      const Eigen::Matrix<double, 3, 6> E = leg.E.topRows<3>();
+      X_.middleRows<3>(leg.row).noalias() = -E.lazyProduct(Zb_);
+      yB0_.segment<3>(leg.row) = leg.c.head<3>() - E * qb0;
+    } else {
+      X_.middleRows(leg.row, leg.rows).noalias() = -leg.E.lazyProduct(Zb_);  // inner dimension 6
+      yB0_.segment(leg.row, leg.rows) = leg.c;
+      yB0_.segment(leg.row, leg.rows).noalias() -= leg.E * qb0;
+    }
   }
   return true;
 }

@@ -15,7 +15,6 @@ namespace wbid {
 struct RobotState::Impl {
   explicit Impl(const pinocchio::Model& model) : data(model) {}
   pinocchio::Data data;
-  mutable Matrix6Xd J6;  // scratch for frame Jacobians
 };
 
 RobotState::RobotState(const RobotModel& robot)
@@ -26,7 +25,6 @@ RobotState::RobotState(const RobotModel& robot)
   h_.setZero(nv);
   M_.setZero(nv, nv);
   Jcom_.setZero(3, nv);
-  impl_->J6.setZero(6, nv);
   com_.setZero();
   vcom_.setZero();
   acom_drift_.setZero();
@@ -89,11 +87,9 @@ pinocchio::ReferenceFrame to_pinocchio(Axes axes) {
 }  // namespace
 
 void RobotState::frame_jacobian(int frame, Axes axes, Eigen::Ref<MatrixXd> J) const {
-  auto& J6 = impl_->J6;
-  J6.setZero();
+  J.setZero();  // getFrameJacobian fills the columns of the frame's support only
   pinocchio::getFrameJacobian(robot_.pinocchio_model(), impl_->data,
-                              static_cast<pinocchio::FrameIndex>(frame), to_pinocchio(axes), J6);
-  J = J6;
+                              static_cast<pinocchio::FrameIndex>(frame), to_pinocchio(axes), J);
 }
 
 Vector6d RobotState::frame_velocity(int frame, Axes axes) const {

@@ -56,7 +56,7 @@ class ContactElimination {
   Eigen::Matrix<double, 6, 6> Mt_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> ZbB_, Zb_;  // base rows: 6 x (nz + 1), 6 x nz
   MatrixXd X_, RB_;
-  VectorXd bt_, qb0_, yB0_;
+  VectorXd yB0_;
 };
 
 }  // namespace wbid

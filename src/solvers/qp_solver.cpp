@@ -38,7 +38,9 @@ std::unique_ptr<QpSolver> make_solver(const std::string& name) {
   throw std::invalid_argument("wbid: unknown QP solver '" + name + "'; available:" + names);
 }
 
-std::string default_solver() { return available_solvers().back() == "daqp" ? "daqp" : "eiquadprog"; }
+// eiquadprog: measured the fastest on the reference problems once the QPs became small
+// (benchmarks/compare_tsid.py: HyQ standing, crawl and Talos, median and p99).
+std::string default_solver() { return "eiquadprog"; }
 
 std::vector<std::string> available_solvers() {
 #ifdef WBID_HAVE_DAQP

@@ -20,7 +20,7 @@ class QpSolver {
 /// (ProxSuite's dense proximal ALM, warm-started) or "daqp" (dual active set, warm-started).
 std::unique_ptr<QpSolver> make_solver(const std::string& name);
 std::vector<std::string> available_solvers();
-/// The fastest available backend: "daqp" if built, else "eiquadprog".
+/// The default backend: "eiquadprog" (the fastest here on the reference problems).
 std::string default_solver();
 
 }  // namespace wbid
