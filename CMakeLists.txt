@@ -44,6 +44,7 @@ add_library(wbid SHARED
   src/solvers/eiquadprog_solver.cpp
   src/solvers/proxqp_solver.cpp
   src/solvers/daqp_solver.cpp
+  src/solvers/auto_solver.cpp
   src/controller.cpp
 )
 add_library(wbid::wbid ALIAS wbid)

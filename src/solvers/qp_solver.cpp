@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "wbid/solvers/auto_solver.hpp"
 #include "wbid/solvers/daqp_solver.hpp"
 #include "wbid/solvers/eiquadprog_solver.hpp"
 #include "wbid/solvers/proxqp_solver.hpp"
@@ -32,19 +33,18 @@ std::unique_ptr<QpSolver> make_solver(const std::string& name) {
   if (name == "proxqp") return std::make_unique<ProxQpSolver>();
 #ifdef WBID_HAVE_DAQP
   if (name == "daqp") return std::make_unique<DaqpSolver>();
+  if (name == "auto") return std::make_unique<AutoSolver>();
 #endif
   std::string names;
   for (const auto& n : available_solvers()) names += " '" + n + "'";
   throw std::invalid_argument("wbid: unknown QP solver '" + name + "'; available:" + names);
 }
 
-// eiquadprog: measured the fastest on the reference problems once the QPs became small
-// (benchmarks/compare_tsid.py: HyQ standing, crawl and Talos, median and p99).
-std::string default_solver() { return "eiquadprog"; }
+std::string default_solver() { return available_solvers().back(); }
 
 std::vector<std::string> available_solvers() {
 #ifdef WBID_HAVE_DAQP
-  return {"eiquadprog", "proxqp", "daqp"};
+  return {"eiquadprog", "proxqp", "daqp", "auto"};
 #else
   return {"eiquadprog", "proxqp"};
 #endif

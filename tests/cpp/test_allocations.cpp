@@ -126,5 +126,5 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
 }
 
 // ProxQP allocates in its update; the dual active-set backends do not.
-INSTANTIATE_TEST_SUITE_P(ActiveSetSolvers, Allocations, ::testing::Values("eiquadprog", "daqp"),
+INSTANTIATE_TEST_SUITE_P(ActiveSetSolvers, Allocations, ::testing::Values("eiquadprog", "daqp", "auto"),
                          [](const auto& info) { return info.param; });

@@ -17,10 +17,12 @@ class QpSolver {
 };
 
 /// "eiquadprog" (Goldfarb–Idnani dual active set, allocation-free after sizing), "proxqp"
-/// (ProxSuite's dense proximal ALM, warm-started) or "daqp" (dual active set, warm-started).
+/// (ProxSuite's dense proximal ALM, warm-started), "daqp" (dual active set, warm-started) or
+/// "auto" (eiquadprog or DAQP per solve).
 std::unique_ptr<QpSolver> make_solver(const std::string& name);
 std::vector<std::string> available_solvers();
-/// The default backend: "eiquadprog" (the fastest here on the reference problems).
+/// The default backend: "auto" (eiquadprog or DAQP per solve, see AutoSolver) where DAQP was
+/// built, else "eiquadprog".
 std::string default_solver();
 
 }  // namespace wbid

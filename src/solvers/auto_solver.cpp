@@ -1,0 +1,18 @@
+#include "wbid/solvers/auto_solver.hpp"
+
+namespace wbid {
+
+void AutoSolver::solve(const QpProblem& qp, QpResult& result) {
+  const bool new_shape = qp.n() != n_ || qp.n_eq() != n_eq_ || qp.n_in() != n_in_;
+  if (new_shape) {  // size both backends now
+    eiquadprog_.solve(qp, spare_);
+    n_ = qp.n(), n_eq_ = qp.n_eq(), n_in_ = qp.n_in();
+  }
+  if (new_shape || last_active_)
+    daqp_.solve(qp, result);
+  else
+    eiquadprog_.solve(qp, result);
+  last_active_ = result.status != QpStatus::Solved || result.active.any();
+}
+
+}  // namespace wbid
