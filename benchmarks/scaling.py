@@ -4,7 +4,7 @@
 
 Robots: UR5 (6 DoF, fixed base, end-effector task), HyQ (18, 4 point contacts), G1 (35, 2 soles),
 Talos (38, 2 soles); each with CoM (or frame) + posture tasks and torque limits, both
-formulations, each active-set backend. Then HyQ with 1-4 feet in contact. Prints a markdown table
+formulations, the active-set backends ("auto" picks eiquadprog or DAQP per solve). Then HyQ with 1-4 feet in contact. Prints a markdown table
 (medians of the C++ step time over `--steps` steps, in µs) and writes a plot.
 """
 
@@ -73,7 +73,7 @@ def main():
     p.add_argument("--steps", type=int, default=3000)
     p.add_argument("--plot", default=os.path.join(os.path.dirname(__file__), "scaling.png"))
     args = p.parse_args()
-    solvers = [s for s in ("daqp", "eiquadprog") if s in wbid.available_solvers()]
+    solvers = [s for s in ("auto", "daqp", "eiquadprog") if s in wbid.available_solvers()]
     robots = [("ur5", None), ("hyq", 4), ("g1", 2), ("talos", 2)]
     rows = []
     print("| robot | nv | QP n/eq/in (reduced) | " + " | ".join(f"{f} {s}" for f in ("reduced", "full") for s in solvers) + " |")

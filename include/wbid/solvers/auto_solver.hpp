@@ -4,10 +4,11 @@
 
 namespace wbid {
 
-/// "auto": per solve, Goldfarb–Idnani (eiquadprog) when the last solution had no active
-/// inequality — its start, the unconstrained optimum, is then likely feasible and costs one
-/// factorisation — else DAQP, warm-started from its last working set (measured: eiquadprog is the
-/// cheaper on the screened QPs of a standing robot, DAQP while torque limits bind in a crawl).
+/// "auto": per solve, Goldfarb–Idnani (eiquadprog) for a QP without equalities whose last
+/// solution had no active inequality — its start, the unconstrained optimum, is then likely
+/// feasible and costs one factorisation — else DAQP, warm-started from its last working set
+/// (measured: eiquadprog is the cheaper on the screened QPs of a standing robot, DAQP while torque
+/// limits bind in a crawl and on the full formulation's QP with its equalities).
 /// Both are set up on the first solve of a shape, so a later switch allocates nothing.
 class AutoSolver : public QpSolver {
  public:
