@@ -50,9 +50,9 @@ int Formulation::num_variables(const RobotModel& robot, int nf) const {
 }
 
 void Formulation::stack_force_jacobian(const RobotState& state, const ContactSet& contacts) {
-  Jf_.resize(contacts.nf(), state.robot().nv());
+  JfT_.resize(state.robot().nv(), contacts.nf());
   for (int i = 0; i < contacts.size(); ++i)
-    Jf_.middleRows(contacts.offset(i), contacts[i].force_dim()) = contacts[i].force_jacobian();
+    JfT_.middleCols(contacts.offset(i), contacts[i].force_dim()) = contacts[i].force_jacobian().transpose();
 }
 
 void Formulation::map_rows(const LinearRows& rows, const RobotState& state,
@@ -74,7 +74,7 @@ void Formulation::map_rows(const LinearRows& rows, const RobotState& state,
       } else {  // reduced: τ_j = M_j q̈ + h_j − J_fjᵀ f, row j of the actuated dynamics
         const int k = robot.base_dofs() + j;
         out.row(i).head(nv) = state.M().row(k);
-        if (nf > 0) out.row(i).segment(f0, nf) = -Jf_.col(k).transpose();
+        if (nf > 0) out.row(i).segment(f0, nf) = -JfT_.row(k);
         offset[i] = state.h()[k];
       }
     }
@@ -89,7 +89,7 @@ void Formulation::map_rows(const LinearRows& rows, const RobotState& state,
   }
   // Reduced: τ = M_j q̈ + h_j − J_fjᵀ f (the actuated rows of the dynamics).
   out.leftCols(nv).noalias() += rows.A_tau * state.M().bottomRows(na);
-  if (nf > 0) out.middleCols(f0, nf).noalias() -= rows.A_tau * Jf_.rightCols(na).transpose();
+  if (nf > 0) out.middleCols(f0, nf).noalias() -= rows.A_tau * JfT_.bottomRows(na);
   offset.noalias() = rows.A_tau * state.h().tail(na);
 }
 
@@ -192,7 +192,7 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
   eq_b_.resize(n_eq);
   // M q̈ − Sᵀ τ − J_fᵀ f = −h, all rows (full) or the base rows (reduced).
   eq_A_.block(0, 0, n_dyn, nv) = state.M().topRows(n_dyn);
-  if (nf > 0) eq_A_.block(0, f0, n_dyn, nf) = -Jf_.leftCols(n_dyn).transpose();
+  if (nf > 0) eq_A_.block(0, f0, n_dyn, nf) = -JfT_.topRows(n_dyn);
   if (type_ == FormulationType::Full) eq_A_.block(nb, nv, na, na).diagonal().setConstant(-1.0);
   eq_b_.head(n_dyn) = -state.h().head(n_dyn);
   int row = n_dyn;
@@ -238,7 +238,7 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
     rows.resize(na, nv, na, nf);
     rows.A_qdd = state.M().bottomRows(na);
     rows.A_tau.diagonal().setConstant(-1.0);
-    if (nf > 0) rows.A_f = -Jf_.rightCols(na).transpose();
+    if (nf > 0) rows.A_f = -JfT_.bottomRows(na);
     rows.lower = -state.h().tail(na);
     rows.upper = rows.lower;
     add_cost(rows, dynamics_weight_, state, contacts, qp);
@@ -286,7 +286,7 @@ void Formulation::recover(const VectorXd& y, const RobotState& state, const Cont
   } else {
     tau.noalias() = state.M().bottomRows(na) * qdd;
     tau += state.h().tail(na);
-    if (nf > 0) tau.noalias() -= Jf_.rightCols(na).transpose() * f;
+    if (nf > 0) tau.noalias() -= JfT_.bottomRows(na) * f;
   }
 }
 

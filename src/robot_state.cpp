@@ -23,7 +23,6 @@ RobotState::RobotState(const RobotModel& robot)
   q_ = robot.neutral_configuration();
   v_.setZero(nv);
   h_.setZero(nv);
-  M_.setZero(nv, nv);
   Jcom_.setZero(3, nv);
   com_.setZero();
   vcom_.setZero();
@@ -51,8 +50,7 @@ void RobotState::update(RefConstVector q, RefConstVector v) {
   // crba in WORLD convention also gives the joint Jacobians data.J and the centroidal momentum
   // matrix data.Ag, whose linear rows are m J_com.
   pinocchio::crba(model, data, q_, pinocchio::Convention::WORLD);
-  M_ = data.M;
-  M_.triangularView<Eigen::StrictlyLower>() = M_.transpose().triangularView<Eigen::StrictlyLower>();
+  data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
   Jcom_ = data.Ag.topRows<3>() / robot_.mass();
   h_ = pinocchio::nonLinearEffects(model, data, q_, v_);
   // nle's forward pass left the joint velocities and a_gf, the accelerations at q̈ = 0 plus the
@@ -71,6 +69,8 @@ void RobotState::update(RefConstVector q, RefConstVector v) {
 
 // Frame placements from their joint's, on demand: a robot has many more frames than the few a
 // controller reads (HyQ: updateFramePlacements was a tenth of the model update).
+const MatrixXd& RobotState::M() const { return impl_->data.M; }  // symmetrised by update
+
 Vector3d RobotState::frame_position(int frame) const {
   const auto& f = robot_.pinocchio_model().frames[frame];
   return impl_->data.oMi[f.parentJoint].act(f.placement.translation());

@@ -74,7 +74,7 @@ class Formulation {
   double dynamics_weight_ = 1e-3;
   std::vector<LinearRows> task_rows_;  // one per task: sizes stay put from tick to tick
   LinearRows dynamics_rows_;
-  MatrixXd mapped_y_, Jf_, eq_A_;
+  MatrixXd mapped_y_, JfT_, eq_A_;  // JfT_: the contacts' force Jacobians, transposed (nv x nf)
   VectorXd offset_, eq_b_;
   VectorXd basic_weight_, basic_linear_;  // per basic variable: Σ 2w, Σ 2w (y0 − b)
   MatrixXd stack_, stack_z_;               // dense cost rows × √(2w), in y and in z

@@ -28,7 +28,7 @@ class RobotState {
   const VectorXd& q() const { return q_; }
   const VectorXd& v() const { return v_; }
   /// Joint-space inertia matrix (symmetric, nv x nv) and nonlinear effects h = C(q,v) v + g(q).
-  const MatrixXd& M() const { return M_; }
+  const MatrixXd& M() const;
   const VectorXd& h() const { return h_; }
 
   /// World position and rotation (frame -> world) of a frame.
@@ -51,7 +51,6 @@ class RobotState {
   RobotModel robot_;
   std::unique_ptr<Impl> impl_;
   VectorXd q_, v_, h_;
-  MatrixXd M_;
   Vector3d com_, vcom_, acom_drift_;
   Matrix3Xd Jcom_;
 };
