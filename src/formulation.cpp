@@ -141,6 +141,12 @@ void Formulation::add_cost(const LinearRows& rows, double weight, const RobotSta
   stacked_ += r;
 }
 
+LinearRows& Formulation::rows_of(const Task* task) {
+  for (auto& [t, rows] : rows_by_task_)
+    if (t == task) return rows;
+  return rows_by_task_.emplace_back(task, LinearRows{}).second;
+}
+
 bool Formulation::is_diagonal_cost(const LinearRows& rows) const {
   return rows.is_selection() &&
          !(rows.selection_block == LinearRows::Selection::Tau && type_ == FormulationType::Reduced);
@@ -214,13 +220,16 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
   }
 
   // Costs. The rows first (their sizes give the stack's), then added.
-  if (task_rows_.size() < tasks.size()) task_rows_.resize(tasks.size());
+  task_rows_.resize(tasks.size());  // pointers; allocates only when the number of tasks grows
   const bool dynamics_cost = type_ == FormulationType::Full && na > 0 && dynamics_weight_ > 0;
   int dense = dynamics_cost ? na : 0;
   for (size_t i = 0; i < tasks.size(); ++i) {
+    task_rows_[i] = nullptr;
     if (tasks[i]->weight() == 0.0) continue;
-    tasks[i]->compute(state, contacts, task_rows_[i]);
-    if (!is_diagonal_cost(task_rows_[i])) dense += task_rows_[i].rows();
+    LinearRows& rows = rows_of(tasks[i].get());
+    tasks[i]->compute(state, contacts, rows);
+    task_rows_[i] = &rows;
+    if (!is_diagonal_cost(*task_rows_[i])) dense += task_rows_[i]->rows();
   }
   const int n_basic = elim_ ? elim_->X().rows() : 0;
   reserve(stack_, dense, n);
@@ -232,7 +241,7 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
   }
   stacked_ = 0;
   for (size_t i = 0; i < tasks.size(); ++i)
-    if (tasks[i]->weight() != 0.0) add_cost(task_rows_[i], tasks[i]->weight(), state, contacts, qp);
+    if (task_rows_[i]) add_cost(*task_rows_[i], tasks[i]->weight(), state, contacts, qp);
   if (dynamics_cost) {
     LinearRows& rows = dynamics_rows_;
     rows.resize(na, nv, na, nf);

@@ -5,6 +5,7 @@
 //           none for a fixed base) and the contacts. τ = M_j q̈ + h_j − J_fjᵀ f is substituted in
 //           every row that involves τ (torque tasks, torque limits) and recovered afterwards.
 // Both give the same solution: the reduced one is the full one with τ eliminated.
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -64,6 +65,7 @@ class Formulation {
                 const ContactSet& contacts, QpProblem& qp);
   /// Unit rows that go on the QP's diagonal (not τ rows of the reduced formulation).
   bool is_diagonal_cost(const LinearRows& rows) const;
+  LinearRows& rows_of(const Task* task);
   /// The Gram of the stacked rows (in z: reduced first, with the basic variables' unit rows).
   void add_stacked_costs(QpProblem& qp);
   void stack_force_jacobian(const RobotState& state, const ContactSet& contacts);
@@ -72,7 +74,10 @@ class Formulation {
   /// Weight of the actuated dynamics rows added to the cost of the full formulation: zero on the
   /// feasible set, it makes the Hessian positive definite in τ (dual active-set solvers need it).
   double dynamics_weight_ = 1e-3;
-  std::vector<LinearRows> task_rows_;  // one per task: sizes stay put from tick to tick
+  // Rows per task (by identity: a task added or removed elsewhere in the list does not reshape
+  // the others' buffers; a deque keeps them in place), and this build's, in task order.
+  std::deque<std::pair<const Task*, LinearRows>> rows_by_task_;
+  std::vector<const LinearRows*> task_rows_;  // nullptr: weight 0
   LinearRows dynamics_rows_;
   MatrixXd mapped_y_, JfT_, eq_A_;  // JfT_: the contacts' force Jacobians, transposed (nv x nf)
   VectorXd offset_, eq_b_;

@@ -81,7 +81,6 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
   controller.add_task(com);
   controller.add_task(posture);
   controller.add_task(trunk);
-  controller.add_task(swing);
   std::vector<std::shared_ptr<Contact>> contacts;
   for (const char* foot : kFeet) {
     contacts.push_back(std::make_shared<PointContact>(robot, foot));
@@ -99,22 +98,30 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
     const Solution& sol = controller.step(q, v);
     ASSERT_TRUE(sol.ok()) << sol.message;
   };
-  // Warm-up: every shape once (4 feet, then 3 feet with the swing task on).
+  // A walk's switches: lift-off removes the contact and adds the swing task, touchdown undoes it.
+  auto lift_off = [&] {
+    controller.remove_contact("rh_foot");
+    controller.add_task(swing);
+  };
+  auto touch_down = [&] {
+    controller.add_contact(contacts[3]);
+    controller.remove_task("swing");
+  };
+  // Warm-up: every shape once (4 feet, then 3 feet with the swing task).
   for (int k = 0; k < 5; ++k) tick(k);
-  controller.remove_contact("rh_foot");
-  swing->set_weight(1.0);
+  lift_off();
   for (int k = 0; k < 5; ++k) tick(k);
-  controller.add_contact(contacts[3]);
+  touch_down();
   const VectorXd effort = controller.torque_limits().tau_max(), minus_effort = -effort;
   const VectorXd tight = 0.8 * controller.solution().tau.cwiseAbs().maxCoeff() * VectorXd::Ones(12),
                  minus_tight = -tight;
 
   const long n = count_allocations([&] {
     for (int k = 0; k < 200; ++k) {
-      if (k == 100) controller.remove_contact("rh_foot");  // lift-off
+      if (k == 100) lift_off();
       tick(k);
     }
-    controller.add_contact(contacts[3]);  // touchdown
+    touch_down();
     for (int k = 0; k < 50; ++k) tick(k);
     // Limits that start to bind: the screened QP is rejected, the whole one solved.
     controller.torque_limits().set_limits(minus_tight, tight);
