@@ -1,6 +1,8 @@
 // HyQ (or Talos) standing, C++ only: per-step time of Controller::step (median over N steps), for
-// profiling (e.g. valgrind --tool=callgrind).   bench_hyq <robots dir> [steps] [solver] [hyq|talos]
-// The problems are those of wbid.problems.hyq_standing / talos_standing.
+// profiling (e.g. valgrind --tool=callgrind).
+//   bench_hyq <robots dir> [steps] [solver] [hyq|hyq3|talos]
+// The problems are those of wbid.problems.hyq_standing / talos_standing; hyq3: HyQ on three feet
+// with a position task on the fourth (a crawl's swing phase).
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -10,13 +12,13 @@
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: " << argv[0] << " <example-robot-data robots dir> [steps] [solver] [hyq|talos]\n";
+    std::cerr << "usage: " << argv[0] << " <example-robot-data robots dir> [steps] [solver] [hyq|hyq3|talos]\n";
     return 2;
   }
   const std::string robots = argv[1];
   const int steps = argc > 2 ? std::atoi(argv[2]) : 5000;
   const std::string name = argc > 4 ? argv[4] : "hyq";
-  const bool talos = name == "talos";
+  const bool talos = name == "talos", three_feet = name == "hyq3";
   wbid::RobotModel robot = wbid::RobotModel::from_urdf(
       robots + (talos ? "/talos_data/robots/talos_reduced.urdf" : "/hyq_description/robots/hyq_no_sensors.urdf"));
   robot.load_srdf(robots + (talos ? "/talos_data/srdf/talos.srdf" : "/hyq_description/srdf/hyq.srdf"));
@@ -42,7 +44,8 @@ int main(int argc, char** argv) {
       controller.add_contact(std::make_shared<wbid::SurfaceContact>(robot, sole, 0.2, 0.1));
   } else {
     for (const char* foot : {"lf_foot", "lh_foot", "rf_foot", "rh_foot"})
-      controller.add_contact(std::make_shared<wbid::PointContact>(robot, foot));
+      if (!three_feet || std::string(foot) != "rh_foot")
+        controller.add_contact(std::make_shared<wbid::PointContact>(robot, foot));
   }
   const wbid::VectorXd q0 = robot.reference_configuration(talos ? "half_sitting" : "standing");
   posture->set_reference_from_configuration(q0);
@@ -50,6 +53,14 @@ int main(int argc, char** argv) {
   Eigen::VectorXd q = q0, v = Eigen::VectorXd::Zero(robot.nv());
   controller.update(q, v);
   const Eigen::Vector3d c0 = controller.state().com();
+  if (three_feet) {
+    auto swing = std::make_shared<wbid::FrameTask>(robot, "rh_foot", "swing", 1.0, wbid::FrameTaskType::Position);
+    swing->set_kp(100.0);
+    swing->set_kd(20.0);
+    swing->set_reference(controller.state().frame_position(robot.frame_id("rh_foot")) + Eigen::Vector3d(0, 0, 0.05),
+                         Eigen::Matrix3d::Identity());
+    controller.add_task(swing);
+  }
   std::vector<double> total, update, build, solve;
   for (int k = 0; k < steps + 200; ++k) {
     q.tail(na) = q0.tail(na) + 1e-3 * std::sin(1e-3 * k) * Eigen::VectorXd::Ones(na);
@@ -73,7 +84,7 @@ int main(int argc, char** argv) {
     std::sort(x.begin(), x.end());
     return x[static_cast<size_t>(0.99 * (x.size() - 1))];
   };
-  std::cout << (talos ? "Talos" : "HyQ") << " standing, " << controller.settings().solver << ", " << steps << " steps: median "
+  std::cout << (talos ? "Talos" : three_feet ? "HyQ (3 feet)" : "HyQ") << " standing, " << controller.settings().solver << ", " << steps << " steps: median "
             << median(total) << " us (update " << median(update) << ", build " << median(build)
             << ", solve " << median(solve) << "), p99 " << p99(total) << " us\n";
   return 0;
