@@ -105,6 +105,7 @@ bool ContactElimination::setup(const RobotModel& robot, const ContactSet& contac
   for (int k = 0; k < nz_; ++k) z_index_[free_[k]] = k;
   for (int k = 0; k < n_basic; ++k) basic_index_[basic_[k]] = k;
   ZbB_.setZero(nb_, nz_ + 1);
+  SZ_.setZero(nb_, nz_);
   Zb_.setZero(nb_, nz_);
   X_.setZero(n_basic, nz_);
   yB0_.setZero(n_basic);
@@ -158,6 +159,27 @@ bool ContactElimination::factor(const MatrixXd& A, const VectorXd& b) {
     }
   }
   return true;
+}
+
+void ContactElimination::add_basic_costs(const VectorXd& W, const VectorXd& L, MatrixXd& H,
+                                         VectorXd& g) {
+  // X = P Z_b with P = [I; −E_1; −E_2; ...]: Σ_b W_b (X_b z)² = zᵀ Z_bᵀ S Z_b z with the 6x6
+  // S = Pᵀ W P, and the linear term is (Pᵀ L)ᵀ Z_b z — one 6x6 product instead of a Gram of n_B rows.
+  Eigen::Matrix<double, 6, 6> S = W.head<6>().asDiagonal();
+  Vector6d l = L.head<6>();
+  for (const Leg& leg : legs_) {
+    if (leg.rows == 3) {
+      const Eigen::Matrix<double, 3, 6> E = leg.E.topRows<3>();
+      S.noalias() += E.transpose() * W.segment<3>(leg.row).asDiagonal() * E;
+      l.noalias() -= E.transpose() * L.segment<3>(leg.row);
+    } else {
+      S.noalias() += leg.E.transpose() * W.segment(leg.row, leg.rows).asDiagonal() * leg.E;
+      l.noalias() -= leg.E.transpose() * L.segment(leg.row, leg.rows);
+    }
+  }
+  SZ_.noalias() = S.lazyProduct(Zb_);
+  H.topLeftCorner(nz_, nz_).triangularView<Eigen::Lower>() += Zb_.transpose().lazyProduct(SZ_);
+  g.head(nz_).noalias() += Zb_.transpose() * l;
 }
 
 void ContactElimination::to_reduced(const Eigen::Ref<const MatrixXd>& rows, Eigen::Ref<MatrixXd> rows_z,

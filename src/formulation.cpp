@@ -159,16 +159,11 @@ void Formulation::add_stacked_costs(QpProblem& qp) {
     if (k > 0) add_gram(stack_.topRows(k), stack_offset_.head(k), 1.0, qp);
     return;
   }
-  if (k > 0) elim_->to_reduced(stack_.topRows(k), stack_z_.topRows(k), stack_offset_.head(k));
-  // Unit rows on basic variables y_b = y0_b + x_b z, summed per variable: rows √W_b x_b.
-  for (int b = 0; b < basic_weight_.size(); ++b) {
-    if (basic_weight_[b] == 0.0) continue;
-    const double s = std::sqrt(basic_weight_[b]);
-    stack_z_.row(k) = s * elim_->X().row(b);
-    stack_offset_[k] = basic_linear_[b] / s;
-    ++k;
+  if (k > 0) {
+    elim_->to_reduced(stack_.topRows(k), stack_z_.topRows(k), stack_offset_.head(k));
+    add_gram(stack_z_.topRows(k), stack_offset_.head(k), 1.0, qp);
   }
-  if (k > 0) add_gram(stack_z_.topRows(k), stack_offset_.head(k), 1.0, qp);
+  elim_->add_basic_costs(basic_weight_, basic_linear_, qp.H, qp.g);
 }
 
 bool Formulation::build(const RobotState& state, const ContactSet& contacts,
@@ -231,7 +226,7 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
     task_rows_[i] = &rows;
     if (!is_diagonal_cost(*task_rows_[i])) dense += task_rows_[i]->rows();
   }
-  const int n_basic = elim_ ? elim_->X().rows() : 0;
+  const int n_basic = elim_ ? elim_->num_basic() : 0;
   reserve(stack_, dense, n);
   reserve(stack_offset_, dense + n_basic);
   if (elim_) {

@@ -30,10 +30,14 @@ class ContactElimination {
   /// Row of X of the basic variable y_j, or −1 if it is free.
   int basic_index(int j) const { return basic_index_[j]; }
   const MatrixXd& X() const { return X_; }
+  int num_basic() const { return static_cast<int>(basic_.size()); }
   const VectorXd& yB0() const { return yB0_; }
   /// Rows R y (r x n) as R_z z + offset: R_z = R_N + R_B X, offset += R_B y_B0.
   void to_reduced(const Eigen::Ref<const MatrixXd>& rows, Eigen::Ref<MatrixXd> rows_z,
                   Eigen::Ref<VectorXd> offset);
+  /// Adds Σ_b W_b (X_b z)² + 2 L_b X_b z over the basic variables b to ½ zᵀ H z + gᵀ z (the lower
+  /// triangle of H): unit-row costs on basic variables, through the base acceleration's map.
+  void add_basic_costs(const VectorXd& W, const VectorXd& L, MatrixXd& H, VectorXd& g);
   /// y from z.
   void expand(const VectorXd& z, VectorXd& y) const;
 
@@ -56,6 +60,7 @@ class ContactElimination {
   Eigen::Matrix<double, 6, 6> Mt_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> ZbB_, Zb_;  // base rows: 6 x (nz + 1), 6 x nz
   MatrixXd X_, RB_;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> SZ_;  // S Z_b of add_basic_costs
   VectorXd yB0_;
 };
 
