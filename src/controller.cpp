@@ -4,6 +4,7 @@
 #include "wbid/solvers/schur_reduction.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 namespace wbid {
@@ -273,8 +274,8 @@ Solution& Controller::solve_in(Workspace& ws, const std::vector<std::shared_ptr<
                     joint_limits_->bound_source(j, false) + " limit's lower bound on q̈ exceeds the " +
                     joint_limits_->bound_source(j, true) + " limit's upper bound");
   }
-  if (!qp.H.allFinite() || !qp.g.allFinite() || !qp.A.allFinite() || !qp.b.allFinite() ||
-      !qp.C.allFinite())
+  // A NaN or an infinity anywhere makes the sum non-finite (a vectorised sum; allFinite is not).
+  if (!std::isfinite(qp.H.sum() + qp.g.sum() + qp.A.sum() + qp.b.sum() + qp.C.sum()))
     return fail(ws, SolveStatus::NumericalError, "the QP has non-finite entries (check task references)");
 
   QpResult& result = ws.result;

@@ -61,6 +61,15 @@ void Formulation::map_rows(const LinearRows& rows, const RobotState& state,
   const RobotModel& robot = state.robot();
   const int nv = robot.nv(), na = robot.na(), nf = contacts.nf();
   const int f0 = force_offset(type_, robot);
+  if (rows.is_selection() && rows.selection_block == LinearRows::Selection::Tau &&
+      type_ == FormulationType::Reduced && rows.rows() == na &&
+      (rows.selection.array() == Eigen::VectorXi::LinSpaced(na, 0, na - 1).array()).all()) {
+    // Every τ in order (torque limits): the actuated rows of the dynamics as blocks.
+    out.leftCols(nv) = state.M().bottomRows(na);  // (reduced: f0 = nv)
+    if (nf > 0) out.middleCols(f0, nf) = -JfT_.bottomRows(na);
+    offset = state.h().tail(na);
+    return;
+  }
   out.setZero();
   offset.setZero();
   if (rows.is_selection()) {
@@ -133,11 +142,23 @@ void Formulation::add_cost(const LinearRows& rows, double weight, const RobotSta
   // Dense rows: stacked, scaled by √(2w), for one reduction to z and one Gram in build.
   auto A = stack_.middleRows(stacked_, r);
   auto c = stack_offset_.segment(stacked_, r);
-  map_rows(rows, state, contacts, A, c);
-  c -= rows.b();
   const double s = std::sqrt(2.0 * weight);
-  A *= s;
-  c *= s;
+  const int nv = state.robot().nv(), nf = contacts.nf(), f0 = force_offset(type_, state.robot());
+  if (!rows.A_tau.cols() && rows.A_qdd.cols() == nv && (rows.A_f.cols() == nf || !rows.A_f.cols())) {
+    // q̈ (and f) blocks only: written scaled in one pass.
+    A.leftCols(nv) = s * rows.A_qdd;
+    if (f0 > nv) A.middleCols(nv, f0 - nv).setZero();
+    if (rows.A_f.cols())
+      A.middleCols(f0, nf) = s * rows.A_f;
+    else
+      A.middleCols(f0, nf).setZero();
+    c = -s * rows.b();
+  } else {
+    map_rows(rows, state, contacts, A, c);
+    c -= rows.b();
+    A *= s;
+    c *= s;
+  }
   stacked_ += r;
 }
 

@@ -76,11 +76,11 @@ void Contact::compute(const RobotState& state) {
 
   // Motion rows: [linear; angular] at the frame origin, world axes.
   state.frame_jacobian(frame_, Axes::World, Jtmp_);
-  const Vector6d velocity = state.frame_velocity(frame_, Axes::World);
   const Vector6d drift = state.frame_drift(frame_, Axes::World);
   J_ = Jtmp_.topRows(motion_dim_);
   rhs_ = -drift.head(motion_dim_);
   if (kp_ > 0 || kd_ > 0) {  // drift correction
+    const Vector6d velocity = state.frame_velocity(frame_, Axes::World);
     Vector6d error;
     error.head<3>() = p_ref_ - p;
     const Eigen::AngleAxisd rotation_error(R_ref_ * R.transpose());
