@@ -209,13 +209,17 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
   const int n_dyn = type_ == FormulationType::Full ? nv : nb;
   const int n_eq = n_dyn + contacts.motion_rows();
 
-  // Equalities in y: dynamics, then contacts.
-  eq_A_.setZero(n_eq, n);
+  // Equalities in y: dynamics, then contacts (every block written: no zeroing of the whole).
+  eq_A_.resize(n_eq, n);
   eq_b_.resize(n_eq);
   // M q̈ − Sᵀ τ − J_fᵀ f = −h, all rows (full) or the base rows (reduced).
   eq_A_.block(0, 0, n_dyn, nv) = state.M().topRows(n_dyn);
   if (nf > 0) eq_A_.block(0, f0, n_dyn, nf) = -JfT_.topRows(n_dyn);
-  if (type_ == FormulationType::Full) eq_A_.block(nb, nv, na, na).diagonal().setConstant(-1.0);
+  if (nf > 0) eq_A_.block(n_dyn, f0, n_eq - n_dyn, nf).setZero();
+  if (type_ == FormulationType::Full) {
+    eq_A_.middleCols(nv, na).setZero();
+    eq_A_.block(nb, nv, na, na).diagonal().setConstant(-1.0);
+  }
   eq_b_.head(n_dyn) = -state.h().head(n_dyn);
   int row = n_dyn;
   for (int i = 0; i < contacts.size(); ++i) {
