@@ -34,16 +34,25 @@ bool solve_leg(const Leg& AL, const MatrixXd& A, const VectorXd& b, int row, Leg
   return true;
 }
 
+/// S += Eᵀ diag(W_leg) E and l −= Eᵀ L_leg for a leg of N rows (at `row` in y_B).
+template <int N, typename LegE>
+void add_leg_basic_costs(const LegE& E_leg, const VectorXd& W, const VectorXd& L, int row,
+                         Eigen::Matrix<double, 6, 6>& S, Vector6d& l) {
+  const Eigen::Matrix<double, N, 6> E = E_leg.template topRows<N>();
+  const Eigen::Matrix<double, N, 6> WE = W.segment<N>(row).asDiagonal() * E;
+  S.noalias() += E.transpose() * WE;
+  l.noalias() -= E.transpose() * L.segment<N>(row);
+}
+
 /// B ← M⁻¹ B for the 6x6 base block, by Gaussian elimination with partial pivoting on all the
 /// right-hand sides at once (cheaper here than an LU and its triangular solves); false when a
-/// pivot is below 1e-9 of the largest one so far.
+/// pivot is below 1e-9 of M's largest entry.
 bool solve_base_block(Eigen::Matrix<double, 6, 6> M, Eigen::Matrix<double, 6, Eigen::Dynamic>& B) {
-  double largest = 0.0;
+  const double largest = M.cwiseAbs().maxCoeff();
   for (int c = 0; c < 6; ++c) {
     int p = c;
     for (int r = c + 1; r < 6; ++r)
       if (std::abs(M(r, c)) > std::abs(M(p, c))) p = r;
-    largest = std::max(largest, std::abs(M(p, c)));
     if (!(std::abs(M(p, c)) > 1e-9 * largest)) return false;
     if (p != c) {
       M.row(p).swap(M.row(c));
@@ -169,11 +178,12 @@ void ContactElimination::add_basic_costs(const VectorXd& W, const VectorXd& L, M
   Vector6d l = L.head<6>();
   for (const Leg& leg : legs_) {
     if (leg.rows == 3) {
-      const Eigen::Matrix<double, 3, 6> E = leg.E.topRows<3>();
-      S.noalias() += E.transpose() * W.segment<3>(leg.row).asDiagonal() * E;
-      l.noalias() -= E.transpose() * L.segment<3>(leg.row);
-    } else {
-      S.noalias() += leg.E.transpose() * W.segment(leg.row, leg.rows).asDiagonal() * leg.E;
+      add_leg_basic_costs<3>(leg.E, W, L, leg.row, S, l);
+    } else if (leg.rows == 6) {
+      add_leg_basic_costs<6>(leg.E, W, L, leg.row, S, l);
+    } else {  // (rows of E scaled into a fixed-capacity matrix: no temporary on the heap)
+      LegMatrix6 WE = W.segment(leg.row, leg.rows).asDiagonal() * leg.E;
+      S.noalias() += leg.E.transpose() * WE;
       l.noalias() -= leg.E.transpose() * L.segment(leg.row, leg.rows);
     }
   }

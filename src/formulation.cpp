@@ -1,5 +1,6 @@
 #include "wbid/formulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "wbid/robot_state.hpp"
@@ -240,6 +241,15 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
   }
 
   // Costs. The rows first (their sizes give the stack's), then added.
+  if (rows_by_task_.size() > 2 * tasks.size() + 8) {  // forget tasks gone from the list
+    auto gone = [&](const auto& entry) {
+      for (const auto& t : tasks)
+        if (t.get() == entry.first) return false;
+      return true;
+    };
+    rows_by_task_.erase(std::remove_if(rows_by_task_.begin(), rows_by_task_.end(), gone),
+                        rows_by_task_.end());
+  }
   task_rows_.resize(tasks.size());  // pointers; allocates only when the number of tasks grows
   const bool dynamics_cost = type_ == FormulationType::Full && na > 0 && dynamics_weight_ > 0;
   int dense = dynamics_cost ? na : 0;
@@ -253,9 +263,9 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
   }
   const int n_basic = elim_ ? elim_->num_basic() : 0;
   reserve(stack_, dense, n);
-  reserve(stack_offset_, dense + n_basic);
+  reserve(stack_offset_, dense);
   if (elim_) {
-    reserve(stack_z_, dense + n_basic, elim_->nz());
+    reserve(stack_z_, dense, elim_->nz());
     basic_weight_.setZero(n_basic);
     basic_linear_.setZero(n_basic);
   }

@@ -33,8 +33,8 @@ double LinearRows::max_violation(const VectorXd& qdd, const VectorXd& tau, const
       if (A_tau.cols()) value += A_tau.row(i).dot(tau);
       if (A_f.cols()) value += A_f.row(i).dot(f);
     }
-    worst = std::max({worst, (lower[i] - value) / (1.0 + std::abs(lower[i])),
-                      (value - upper[i]) / (1.0 + std::abs(upper[i]))});
+    if (std::isfinite(lower[i])) worst = std::max(worst, (lower[i] - value) / (1.0 + std::abs(lower[i])));
+    if (std::isfinite(upper[i])) worst = std::max(worst, (value - upper[i]) / (1.0 + std::abs(upper[i])));
   }
   return worst;
 }

@@ -3,8 +3,8 @@
 // solver sees them, with the structure of legged robots. The base rows (Newton–Euler) and each
 // rigid contact's rows J_b q̈_b + J_L q̈_L = r involve the base and that contact's own leg only,
 // with J_L square (a 3-joint leg for a point foot, a 6-joint leg for a sole). So
-//   q̈_L = J_L⁻¹ (r − J_b q̈_b)           (one small LU per leg)
-//   q̈_b = M̃⁻¹ (b̃ − A_N z)                (one 6x6 LU, M̃ = M_bb − Σ M_bL J_L⁻¹ J_b)
+//   q̈_L = J_L⁻¹ (r − J_b q̈_b)           (a 3x3 or 6x6 inverse per leg)
+//   q̈_b = M̃⁻¹ (b̃ − A_N z)                (one 6x6 elimination, M̃ = M_bb − Σ M_bL J_L⁻¹ J_b)
 // give the basic variables y_B = y_B0 + X z in terms of the free ones z = (the other joints' q̈,
 // the contact forces f), and the formulation builds its costs and inequalities directly in z:
 // a smaller QP with no equality, whose solution is that of the original one.
@@ -35,8 +35,8 @@ class ContactElimination {
   /// Rows R y (r x n) as R_z z + offset: R_z = R_N + R_B X, offset += R_B y_B0.
   void to_reduced(const Eigen::Ref<const MatrixXd>& rows, Eigen::Ref<MatrixXd> rows_z,
                   Eigen::Ref<VectorXd> offset);
-  /// Adds Σ_b W_b (X_b z)² + 2 L_b X_b z over the basic variables b to ½ zᵀ H z + gᵀ z (the lower
-  /// triangle of H): unit-row costs on basic variables, through the base acceleration's map.
+  /// Adds W_b and L_b of the basic variables b to the QP: H += Σ_b W_b X_bᵀ X_b (lower triangle),
+  /// g += Σ_b L_b X_bᵀ — unit-row costs on basic variables, through the base acceleration's map.
   void add_basic_costs(const VectorXd& W, const VectorXd& L, MatrixXd& H, VectorXd& g);
   /// y from z.
   void expand(const VectorXd& z, VectorXd& y) const;

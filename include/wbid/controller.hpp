@@ -92,7 +92,8 @@ class Controller {
   JointLimits& joint_limits() { return *joint_limits_; }
   ForceRegularization& force_regularization() { return *force_regularization_; }
 
-  /// update + solve.
+  /// update + solve. The reference stays valid until the next step or solve (which may return
+  /// another object: one per set of contacts and screened / whole problem).
   const Solution& step(RefConstVector q, RefConstVector v);
   /// Validates the state (throws std::invalid_argument) and computes the dynamics.
   void update(RefConstVector q, RefConstVector v);
@@ -101,7 +102,8 @@ class Controller {
 
   const Solution& solution() const { return *solution_; }
   const RobotState& state() const { return state_; }
-  /// The QP of the last solve.
+  /// The QP of the last solve: with screened limits, the QP without them on the ticks where its
+  /// answer satisfied them (ControllerSettings::screen_constraints).
   const QpProblem& qp() const;
   FormulationType formulation() const { return settings_.formulation; }
   /// Net force (3) or wrench (6) of a contact in the last solution.
@@ -131,7 +133,9 @@ class Controller {
   std::vector<std::shared_ptr<Constraint>> constraints_;
   const std::vector<std::shared_ptr<Constraint>> no_constraints_;  // the screening pass
   std::vector<LinearRows> screened_rows_;                          // one per constraint
-  bool limits_bind_ = false;  // a constraint was active in the last whole solve
+  // A constraint was active in the last whole solve (whatever its contact set: after a switch
+  // the first tick may solve the whole QP once more than needed).
+  bool limits_bind_ = false;
   std::shared_ptr<TorqueLimits> torque_limits_;
   std::shared_ptr<JointLimits> joint_limits_;
   std::shared_ptr<ForceRegularization> force_regularization_;

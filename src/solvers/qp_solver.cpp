@@ -40,7 +40,13 @@ std::unique_ptr<QpSolver> make_solver(const std::string& name) {
   throw std::invalid_argument("wbid: unknown QP solver '" + name + "'; available:" + names);
 }
 
-std::string default_solver() { return available_solvers().back(); }
+std::string default_solver() {
+#ifdef WBID_HAVE_DAQP
+  return "auto";
+#else
+  return "eiquadprog";
+#endif
+}
 
 std::vector<std::string> available_solvers() {
 #ifdef WBID_HAVE_DAQP

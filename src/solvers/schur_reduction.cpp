@@ -8,8 +8,8 @@ bool SchurReduction::reduce(const QpProblem& qp) {
   if (qp.n_eq() > 0 || qp.n_in() == 0 || n == 0) return false;
   column_max_ = qp.C.cwiseAbs().colwise().maxCoeff().transpose();
   const int nu = static_cast<int>((column_max_.array() == 0.0).count());
-  if (nu == 0) return false;
   const int nc = n - nu;
+  if (nu == 0 || nc == 0) return false;
   constrained_.resize(nc);  // no allocation while the sizes stay
   free_.resize(nu);
   for (int j = 0, c = 0, u = 0; j < n; ++j) {

@@ -132,6 +132,46 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
   EXPECT_EQ(n, 0) << "heap allocations in 290 control steps";
 }
 
+TEST_P(Allocations, TalosStandingAllocatesNothing) {
+  // Soles (6-row legs), upper-body accelerations eliminated by the Schur reduction, limits that
+  // start and stop binding.
+  RobotModel robot = RobotModel::from_urdf(kRobots + "/talos_data/robots/talos_reduced.urdf");
+  robot.load_srdf(kRobots + "/talos_data/srdf/talos.srdf");
+  ControllerSettings settings;
+  settings.solver = GetParam();
+  Controller controller(robot, settings);
+  auto com = std::make_shared<CoMTask>("com", 1.0);
+  com->set_kp(50.0);
+  com->set_kd(14.0);
+  auto posture = std::make_shared<PostureTask>(robot, "posture", 1e-2);
+  controller.add_task(com);
+  controller.add_task(posture);
+  for (const char* sole : {"left_sole_link", "right_sole_link"})
+    controller.add_contact(std::make_shared<SurfaceContact>(robot, sole, 0.2, 0.1));
+  const VectorXd q0 = robot.reference_configuration("half_sitting");
+  posture->set_reference_from_configuration(q0);
+  VectorXd q = q0, v = VectorXd::Zero(robot.nv());
+  controller.update(q, v);
+  const Vector3d c0 = controller.state().com();
+  auto tick = [&](int k) {
+    com->set_reference(c0 + Vector3d(0, 0.02 * std::sin(0.01 * k), 0));
+    const Solution& sol = controller.step(q, v);
+    ASSERT_TRUE(sol.ok()) << sol.message;
+  };
+  for (int k = 0; k < 5; ++k) tick(k);
+  const VectorXd effort = controller.torque_limits().tau_max(), minus_effort = -effort;
+  const VectorXd tight = 0.8 * controller.solution().tau.cwiseAbs().maxCoeff() * VectorXd::Ones(robot.na()),
+                 minus_tight = -tight;
+  const long n = count_allocations([&] {
+    for (int k = 0; k < 50; ++k) tick(k);
+    controller.torque_limits().set_limits(minus_tight, tight);
+    for (int k = 0; k < 20; ++k) tick(k);
+    controller.torque_limits().set_limits(minus_effort, effort);
+    for (int k = 0; k < 20; ++k) tick(k);
+  });
+  EXPECT_EQ(n, 0) << "heap allocations in 90 control steps";
+}
+
 // ProxQP allocates in its update; the dual active-set backends do not.
 INSTANTIATE_TEST_SUITE_P(ActiveSetSolvers, Allocations, ::testing::Values("eiquadprog", "daqp", "auto"),
                          [](const auto& info) { return info.param; });

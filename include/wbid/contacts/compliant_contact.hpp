@@ -6,7 +6,7 @@
 // so f_n is affine in q̈ and the contact becomes the equality row
 //   n·f + (K + D/dt) dt² n·J q̈ = (K + D/dt)(2 ε_{k−1} − ε_{k−2} − dt² n·J̇ q̇) − (D/dt) ε_{k−1},
 // with the tangential motion rigid (t·(J q̈ + J̇ q̇) = 0). ε_k >= 0 is the bound
-// n·f >= −(D/dt) ε_{k−1} (implied by f_n >= 0, also kept). The friction cone bounds f as for a
+// n·f >= −(D/dt) ε_{k−1} (−(D/T) ε_{k−1} with a horizon; implied by f_n >= 0, also kept). The friction cone bounds f as for a
 // rigid contact. Call order per tick: compute (by the controller), solve, advance(q̈).
 //
 // Preview horizon T (default dt): the law can instead be imposed at t + T, the foot's normal
