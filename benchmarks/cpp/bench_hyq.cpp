@@ -1,8 +1,9 @@
 // HyQ (or Talos) standing, C++ only: per-step time of Controller::step (median over N steps), for
 // profiling (e.g. valgrind --tool=callgrind).
-//   bench_hyq <robots dir> [steps] [solver] [hyq|hyq3|talos]
+//   bench_hyq <robots dir> [steps] [solver] [hyq|hyq3|hyq-limits|talos]
 // The problems are those of wbid.problems.hyq_standing / talos_standing; hyq3: HyQ on three feet
-// with a position task on the fourth (a crawl's swing phase).
+// with a position task on the fourth (a crawl's swing phase); hyq-limits: torque limits at 0.8 of
+// the largest standing torque, so that they bind every tick (the whole QP is solved).
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -12,13 +13,13 @@
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: " << argv[0] << " <example-robot-data robots dir> [steps] [solver] [hyq|hyq3|talos]\n";
+    std::cerr << "usage: " << argv[0] << " <example-robot-data robots dir> [steps] [solver] [hyq|hyq3|hyq-limits|talos]\n";
     return 2;
   }
   const std::string robots = argv[1];
   const int steps = argc > 2 ? std::atoi(argv[2]) : 5000;
   const std::string name = argc > 4 ? argv[4] : "hyq";
-  const bool talos = name == "talos", three_feet = name == "hyq3";
+  const bool talos = name == "talos", three_feet = name == "hyq3", limits = name == "hyq-limits";
   wbid::RobotModel robot = wbid::RobotModel::from_urdf(
       robots + (talos ? "/talos_data/robots/talos_reduced.urdf" : "/hyq_description/robots/hyq_no_sensors.urdf"));
   robot.load_srdf(robots + (talos ? "/talos_data/srdf/talos.srdf" : "/hyq_description/srdf/hyq.srdf"));
@@ -53,6 +54,11 @@ int main(int argc, char** argv) {
   Eigen::VectorXd q = q0, v = Eigen::VectorXd::Zero(robot.nv());
   controller.update(q, v);
   const Eigen::Vector3d c0 = controller.state().com();
+  if (limits) {
+    controller.step(q, v);
+    const Eigen::VectorXd tight = 0.8 * controller.solution().tau.cwiseAbs().maxCoeff() * Eigen::VectorXd::Ones(na);
+    controller.torque_limits().set_limits(-tight, tight);
+  }
   if (three_feet) {
     auto swing = std::make_shared<wbid::FrameTask>(robot, "rh_foot", "swing", 1.0, wbid::FrameTaskType::Position);
     swing->set_kp(100.0);
@@ -84,7 +90,8 @@ int main(int argc, char** argv) {
     std::sort(x.begin(), x.end());
     return x[static_cast<size_t>(0.99 * (x.size() - 1))];
   };
-  std::cout << (talos ? "Talos" : three_feet ? "HyQ (3 feet)" : "HyQ") << " standing, " << controller.settings().solver << ", " << steps << " steps: median "
+  std::cout << (talos ? "Talos" : three_feet ? "HyQ (3 feet)" : limits ? "HyQ (binding torque limits)" : "HyQ")
+            << " standing, " << controller.settings().solver << ", " << steps << " steps: median "
             << median(total) << " us (update " << median(update) << ", build " << median(build)
             << ", solve " << median(solve) << "), p99 " << p99(total) << " us\n";
   return 0;
