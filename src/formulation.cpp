@@ -58,7 +58,7 @@ void Formulation::stack_force_jacobian(const RobotState& state, const ContactSet
 
 void Formulation::map_rows(const LinearRows& rows, const RobotState& state,
                            const ContactSet& contacts, Eigen::Ref<MatrixXd> out,
-                           Eigen::Ref<VectorXd> offset) {
+                           Eigen::Ref<VectorXd> offset, double scale) {
   const RobotModel& robot = state.robot();
   const int nv = robot.nv(), na = robot.na(), nf = contacts.nf();
   const int f0 = force_offset(type_, robot);
@@ -66,41 +66,50 @@ void Formulation::map_rows(const LinearRows& rows, const RobotState& state,
       type_ == FormulationType::Reduced && rows.rows() == na &&
       (rows.selection.array() == Eigen::VectorXi::LinSpaced(na, 0, na - 1).array()).all()) {
     // Every τ in order (torque limits): the actuated rows of the dynamics as blocks.
-    out.leftCols(nv) = state.M().bottomRows(na);  // (reduced: f0 = nv)
-    if (nf > 0) out.middleCols(f0, nf) = -JfT_.bottomRows(na);
-    offset = state.h().tail(na);
+    out.leftCols(nv) = scale * state.M().bottomRows(na);  // (reduced: f0 = nv)
+    if (nf > 0) out.middleCols(f0, nf) = -scale * JfT_.bottomRows(na);
+    offset = scale * state.h().tail(na);
     return;
   }
-  out.setZero();
   offset.setZero();
   if (rows.is_selection()) {
+    out.setZero();
     const bool tau = rows.selection_block == LinearRows::Selection::Tau;
     const int col0 = rows.selection_block == LinearRows::Selection::F ? f0 : tau ? nv : 0;
     for (int i = 0; i < rows.rows(); ++i) {
       const int j = rows.selection[i];
       if (j < 0) continue;
       if (!tau || type_ == FormulationType::Full) {
-        out(i, col0 + j) = 1.0;
+        out(i, col0 + j) = scale;
       } else {  // reduced: τ_j = M_j q̈ + h_j − J_fjᵀ f, row j of the actuated dynamics
         const int k = robot.base_dofs() + j;
-        out.row(i).head(nv) = state.M().row(k);
-        if (nf > 0) out.row(i).segment(f0, nf) = -JfT_.row(k);
-        offset[i] = state.h()[k];
+        out.row(i).head(nv) = scale * state.M().row(k);
+        if (nf > 0) out.row(i).segment(f0, nf) = -scale * JfT_.row(k);
+        offset[i] = scale * state.h()[k];
       }
     }
     return;
   }
-  if (rows.A_qdd.cols()) out.leftCols(nv) = rows.A_qdd;
-  if (rows.A_f.cols()) out.middleCols(f0, nf) = rows.A_f;
-  if (!rows.A_tau.cols()) return;
-  if (type_ == FormulationType::Full) {
-    out.middleCols(nv, na) = rows.A_tau;
-    return;
+  // Dense rows: every block written, scaled (an absent one as zeros), in one pass.
+  if (rows.A_qdd.cols())
+    out.leftCols(nv) = scale * rows.A_qdd;
+  else
+    out.leftCols(nv).setZero();
+  if (f0 > nv) {  // full: the τ columns
+    if (rows.A_tau.cols())
+      out.middleCols(nv, na) = scale * rows.A_tau;
+    else
+      out.middleCols(nv, na).setZero();
   }
+  if (rows.A_f.cols())
+    out.middleCols(f0, nf) = scale * rows.A_f;
+  else
+    out.middleCols(f0, nf).setZero();
+  if (!rows.A_tau.cols() || type_ == FormulationType::Full) return;
   // Reduced: τ = M_j q̈ + h_j − J_fjᵀ f (the actuated rows of the dynamics).
-  out.leftCols(nv).noalias() += rows.A_tau * state.M().bottomRows(na);
-  if (nf > 0) out.middleCols(f0, nf).noalias() -= rows.A_tau * JfT_.bottomRows(na);
-  offset.noalias() = rows.A_tau * state.h().tail(na);
+  out.leftCols(nv).noalias() += scale * rows.A_tau * state.M().bottomRows(na);
+  if (nf > 0) out.middleCols(f0, nf).noalias() -= scale * rows.A_tau * JfT_.bottomRows(na);
+  offset.noalias() = scale * rows.A_tau * state.h().tail(na);
 }
 
 void Formulation::map_rows_to_qp(const LinearRows& rows, const RobotState& state,
@@ -144,22 +153,8 @@ void Formulation::add_cost(const LinearRows& rows, double weight, const RobotSta
   auto A = stack_.middleRows(stacked_, r);
   auto c = stack_offset_.segment(stacked_, r);
   const double s = std::sqrt(2.0 * weight);
-  const int nv = state.robot().nv(), nf = contacts.nf(), f0 = force_offset(type_, state.robot());
-  if (!rows.A_tau.cols() && rows.A_qdd.cols() == nv && (rows.A_f.cols() == nf || !rows.A_f.cols())) {
-    // q̈ (and f) blocks only: written scaled in one pass.
-    A.leftCols(nv) = s * rows.A_qdd;
-    if (f0 > nv) A.middleCols(nv, f0 - nv).setZero();
-    if (rows.A_f.cols())
-      A.middleCols(f0, nf) = s * rows.A_f;
-    else
-      A.middleCols(f0, nf).setZero();
-    c = -s * rows.b();
-  } else {
-    map_rows(rows, state, contacts, A, c);
-    c -= rows.b();
-    A *= s;
-    c *= s;
-  }
+  map_rows(rows, state, contacts, A, c, s);
+  c.noalias() -= s * rows.b();
   stacked_ += r;
 }
 

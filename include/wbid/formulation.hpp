@@ -54,10 +54,10 @@ class Formulation {
 
 
  private:
-  /// Writes rows (q̈, τ, f blocks) into the QP's variables; `offset` receives the constant
-  /// term that the τ substitution adds (rows · y + offset).
+  /// Writes `scale` × rows (q̈, τ, f blocks) into the QP's variables; `offset` receives the
+  /// constant term that the τ substitution adds (scale · (rows · y) + offset).
   void map_rows(const LinearRows& rows, const RobotState& state, const ContactSet& contacts,
-                Eigen::Ref<MatrixXd> out, Eigen::Ref<VectorXd> offset);
+                Eigen::Ref<MatrixXd> out, Eigen::Ref<VectorXd> offset, double scale = 1.0);
   /// map_rows, then into z when the QP is in z.
   void map_rows_to_qp(const LinearRows& rows, const RobotState& state, const ContactSet& contacts,
                       Eigen::Ref<MatrixXd> out, Eigen::Ref<VectorXd> offset);
