@@ -92,9 +92,14 @@ void Controller::set_solver(const std::string& name) {
   solution_ = &no_solution_;
 }
 
+int Controller::contact_inequality_rows() const {
+  int rows = 0;
+  for (int i = 0; i < contacts_.size(); ++i) rows += contacts_[i].inequality_rows();
+  return rows;
+}
+
 Controller::Workspace* Controller::find_workspace(unsigned mask) {
-  int contact_rows = 0;
-  for (int i = 0; i < contacts_.size(); ++i) contact_rows += contacts_[i].inequality_rows();
+  const int contact_rows = contact_inequality_rows();
   auto same_contacts = [&](const Workspace& ws) {
     if (static_cast<int>(ws.contacts.size()) != contacts_.size() || ws.nf != contacts_.nf()) return false;
     for (int i = 0; i < contacts_.size(); ++i)
@@ -108,13 +113,11 @@ Controller::Workspace* Controller::find_workspace(unsigned mask) {
 
 Controller::Workspace& Controller::workspace(unsigned mask) {
   if (Workspace* ws = find_workspace(mask)) return *ws;
-  int contact_rows = 0;
-  for (int i = 0; i < contacts_.size(); ++i) contact_rows += contacts_[i].inequality_rows();
   workspaces_.push_back(std::make_unique<Workspace>(settings_.formulation, settings_.solver));
   Workspace& ws = *workspaces_.back();
   for (int i = 0; i < contacts_.size(); ++i) ws.contacts.push_back(&contacts_[i]);
   ws.nf = contacts_.nf();
-  ws.contact_rows = contact_rows;
+  ws.contact_rows = contact_inequality_rows();
   ws.constraints_mask = mask;
   ws.eliminate = settings_.eliminate_contacts && settings_.formulation == FormulationType::Reduced &&
                  ws.elimination.setup(robot_, contacts_);
@@ -215,14 +218,16 @@ Solution& Controller::solve_qp() {
   const bool screen = settings_.screen_constraints && mask != 0;
   // On the first tick of a set of contacts both problems are built, so that a limit that binds
   // later allocates nothing. While a limit binds (it did in the last solve), no screening.
-  const bool warm = screen && find_workspace(0) && find_workspace(mask);
+  Workspace* screened = screen ? find_workspace(0) : nullptr;
+  Workspace* whole = find_workspace(mask);
+  const bool warm = screened && whole;
   if (screen && (!warm || !limits_bind_)) {
     const auto t1 = Clock::now();
     if (screened_rows_.size() < constraints_.size()) screened_rows_.resize(constraints_.size());
     for (size_t i = 0; i < constraints_.size(); ++i)
       if (constraints_[i]->enabled()) constraints_[i]->compute(state_, contacts_, screened_rows_[i]);
     before.build += micros(t1, Clock::now());
-    sol = &solve_in(workspace(0), no_constraints_);
+    sol = &solve_in(screened ? *screened : workspace(0), no_constraints_);
     if (warm && sol->ok() && satisfies_constraints(*sol)) {
       limits_bind_ = false;
     } else {
@@ -232,7 +237,7 @@ Solution& Controller::solve_qp() {
     }
   }
   if (!sol) {  // a limit binds (or no screening)
-    sol = &solve_in(workspace(mask), constraints_);
+    sol = &solve_in(whole ? *whole : workspace(mask), constraints_);
     limits_bind_ = false;
     const auto& active = current_->result.active;
     if (sol->ok())

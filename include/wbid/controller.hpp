@@ -116,6 +116,7 @@ class Controller {
   /// leg structure). One workspace per such set, made on first use: a contact switch to a set
   /// seen before allocates nothing.
   struct Workspace;
+  int contact_inequality_rows() const;
   Workspace* find_workspace(unsigned constraints_mask);
   Workspace& workspace(unsigned constraints_mask);  // found or made
   Solution& fail(Workspace& ws, SolveStatus status, const std::string& message);
