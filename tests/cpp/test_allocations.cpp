@@ -53,6 +53,34 @@ long count_allocations(const std::function<void()>& f) {
   counting = false;
   return allocations.load();
 }
+
+RobotModel load(const std::string& urdf, const std::string& srdf) {
+  RobotModel robot = RobotModel::from_urdf(kRobots + urdf);
+  robot.load_srdf(kRobots + srdf);
+  return robot;
+}
+
+/// Torque limits at 0.8 of the largest torque of the controller's last solution (they bind) and
+/// back to the efforts; the vectors are made here, outside the counted steps.
+struct BindingLimits {
+  explicit BindingLimits(Controller& c)
+      : controller(c),
+        effort(c.torque_limits().tau_max()),
+        minus_effort(-effort),
+        tight(0.8 * c.solution().tau.cwiseAbs().maxCoeff() * VectorXd::Ones(effort.size())),
+        minus_tight(-tight) {}
+  /// 20 steps with the limits binding (the screened QP rejected, the whole one solved), then 20
+  /// with them released.
+  template <typename Tick>
+  void run(Tick& tick) {
+    controller.torque_limits().set_limits(minus_tight, tight);
+    for (int k = 0; k < 20; ++k) tick(k);
+    controller.torque_limits().set_limits(minus_effort, effort);
+    for (int k = 0; k < 20; ++k) tick(k);
+  }
+  Controller& controller;
+  const VectorXd effort, minus_effort, tight, minus_tight;
+};
 }  // namespace
 
 TEST(AllocationCounter, InterposerCounts) {
@@ -67,8 +95,7 @@ TEST(AllocationCounter, InterposerCounts) {
 class Allocations : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
-  RobotModel robot = RobotModel::from_urdf(kRobots + "/hyq_description/robots/hyq_no_sensors.urdf");
-  robot.load_srdf(kRobots + "/hyq_description/srdf/hyq.srdf");
+  RobotModel robot = load("/hyq_description/robots/hyq_no_sensors.urdf", "/hyq_description/srdf/hyq.srdf");
   ControllerSettings settings;
   settings.solver = GetParam();
   Controller controller(robot, settings);
@@ -112,9 +139,7 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
   lift_off();
   for (int k = 0; k < 5; ++k) tick(k);
   touch_down();
-  const VectorXd effort = controller.torque_limits().tau_max(), minus_effort = -effort;
-  const VectorXd tight = 0.8 * controller.solution().tau.cwiseAbs().maxCoeff() * VectorXd::Ones(12),
-                 minus_tight = -tight;
+  BindingLimits limits(controller);
 
   const long n = count_allocations([&] {
     for (int k = 0; k < 200; ++k) {
@@ -123,11 +148,7 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
     }
     touch_down();
     for (int k = 0; k < 50; ++k) tick(k);
-    // Limits that start to bind: the screened QP is rejected, the whole one solved.
-    controller.torque_limits().set_limits(minus_tight, tight);
-    for (int k = 0; k < 20; ++k) tick(k);
-    controller.torque_limits().set_limits(minus_effort, effort);
-    for (int k = 0; k < 20; ++k) tick(k);
+    limits.run(tick);
   });
   EXPECT_EQ(n, 0) << "heap allocations in 290 control steps";
 }
@@ -135,8 +156,7 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
 TEST_P(Allocations, TalosStandingAllocatesNothing) {
   // Soles (6-row legs), upper-body accelerations eliminated by the Schur reduction, limits that
   // start and stop binding.
-  RobotModel robot = RobotModel::from_urdf(kRobots + "/talos_data/robots/talos_reduced.urdf");
-  robot.load_srdf(kRobots + "/talos_data/srdf/talos.srdf");
+  RobotModel robot = load("/talos_data/robots/talos_reduced.urdf", "/talos_data/srdf/talos.srdf");
   ControllerSettings settings;
   settings.solver = GetParam();
   Controller controller(robot, settings);
@@ -159,15 +179,10 @@ TEST_P(Allocations, TalosStandingAllocatesNothing) {
     ASSERT_TRUE(sol.ok()) << sol.message;
   };
   for (int k = 0; k < 5; ++k) tick(k);
-  const VectorXd effort = controller.torque_limits().tau_max(), minus_effort = -effort;
-  const VectorXd tight = 0.8 * controller.solution().tau.cwiseAbs().maxCoeff() * VectorXd::Ones(robot.na()),
-                 minus_tight = -tight;
+  BindingLimits limits(controller);
   const long n = count_allocations([&] {
     for (int k = 0; k < 50; ++k) tick(k);
-    controller.torque_limits().set_limits(minus_tight, tight);
-    for (int k = 0; k < 20; ++k) tick(k);
-    controller.torque_limits().set_limits(minus_effort, effort);
-    for (int k = 0; k < 20; ++k) tick(k);
+    limits.run(tick);
   });
   EXPECT_EQ(n, 0) << "heap allocations in 90 control steps";
 }
