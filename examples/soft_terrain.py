@@ -112,20 +112,27 @@ def stand_row(run, disturbance_name, **extra):
     return {"disturbance": disturbance_name, "label": run.label, **extra, **run.metrics}
 
 
+def stand(rows, dname, cm, terrain, duration, label, position_task="auto", **extra):
+    """One standing run under DISTURBANCES[dname] (not stopped at a fall): its row (with ``extra``)
+    appended to ``rows``, its CoM error printed."""
+    t0 = time.perf_counter()
+    run = run_stand(cm, terrain, DISTURBANCES[dname], duration=duration, position_task=position_task,
+                    label=label, stop_on_fall=False)
+    rows.append(stand_row(run, dname, **extra))
+    print(f"  {' '.join(str(v) for v in extra.values())} {dname:20s} {label:28s} "
+          f"CoM {1e3 * run.metrics['com_err_rms']:7.2f} mm  ({time.perf_counter() - t0:.1f} s)", flush=True)
+    return run
+
+
 # ------------------------------------------------------------------------------------------------
 
 
 def part_stand(out, duration, report):
     terrain = Terrain.soft(K, D)
     rows, keep = [], {}
-    for dname, dist in DISTURBANCES.items():
+    for dname in DISTURBANCES:
         for label, cm, pt in variants():
-            t0 = time.perf_counter()
-            run = run_stand(cm, terrain, dist, duration=duration, position_task=pt, label=label,
-                            stop_on_fall=False)
-            rows.append(stand_row(run, dname))
-            print(f"  {dname:20s} {label:28s} CoM {1e3 * run.metrics['com_err_rms']:7.2f} mm  "
-                  f"({time.perf_counter() - t0:.1f} s)", flush=True)
+            run = stand(rows, dname, cm, terrain, duration, label, pt)
             if dname in (MILD, AGGRESSIVE, FAST_Z, "step z −3 cm") and label in (
                     "rigid, CoM task", ONE_TICK, DEFAULT):
                 keep.setdefault(dname, []).append(run)
@@ -148,10 +155,8 @@ def part_scan(out, duration, report):
         for dname in (MILD, AGGRESSIVE):
             for label, cm, pt in (v for v in variants(kc, dc) if v[0] in ("rigid, CoM task", ONE_TICK,
                                                                           DEFAULT)):
-                run = run_stand(cm, terrain, DISTURBANCES[dname], duration=duration,
-                                position_task=pt, label=label, stop_on_fall=False)
-                rows.append(stand_row(run, dname, K="rigid floor" if k is None else f"{k / 1e3:.0f} kN/m"))
-                print(f"  K={k or 0:.0e} {dname:20s} {label:20s} CoM {1e3 * run.metrics['com_err_rms']:7.2f} mm", flush=True)
+                stand(rows, dname, cm, terrain, duration, label, pt,
+                      K="rigid floor" if k is None else f"{k / 1e3:.0f} kN/m")
     report.append("\n### Terrain stiffness scan (D = 200 N s/m; rigid floor: compliant contacts with "
                   "K = 99 kN/m, D = 4 kN s/m)\n")
     report.append(table(rows, STAND_COLUMNS, keys=("K", "disturbance", "label")))
@@ -166,13 +171,8 @@ def part_mismatch(out, duration, report):
             for s in (0.5, 1.0, 2.0):
                 cm = compliant(K * s, D, horizon, sync=sync)
                 label = f"{t_label(horizon)} {sync if horizon == DT else 'CoM'} K×{s:g}"
-                run = run_stand(cm, terrain, DISTURBANCES[dname], duration=duration, label=label,
-                                stop_on_fall=False)
-                rows.append(stand_row(run, dname))
-                print(f"  {dname:20s} {label:20s} CoM {1e3 * run.metrics['com_err_rms']:7.2f} mm", flush=True)
-        run = run_stand(ContactModel("rigid"), terrain, DISTURBANCES[dname], duration=duration,
-                        label="rigid", stop_on_fall=False)
-        rows.append(stand_row(run, dname))
+                stand(rows, dname, cm, terrain, duration, label)
+        stand(rows, dname, ContactModel("rigid"), terrain, duration, "rigid")
     p = plots.plot_mismatch(rows, out / "mismatch.png")
     print(f"  figure {p}")
     report.append("\n### Stiffness mismatch (terrain K = 10 kN/m; controller K × 0.5 / 1 / 2, D true)\n")
