@@ -84,7 +84,9 @@ bool ContactElimination::setup(const RobotModel& robot, const ContactSet& contac
   int row = nb_;
   for (int i = 0; i < contacts.size(); ++i) {
     const Contact& c = contacts[i];
-    if (c.couples_force() || c.support().size() != c.motion_dim() || c.motion_dim() > 6) return false;
+    if (c.couples_force() || c.support().size() != c.motion_dim() ||
+        (c.motion_dim() != 3 && c.motion_dim() != 6))
+      return false;
     Leg& leg = legs_[i];
     leg.row = row;
     leg.rows = c.motion_dim();
@@ -96,7 +98,6 @@ bool ContactElimination::setup(const RobotModel& robot, const ContactSet& contac
     leg.AL.setZero(leg.rows, leg.rows);
     leg.E.setZero(leg.rows, nb_);
     leg.c.setZero(leg.rows);
-    leg.lu = Eigen::PartialPivLU<LegMatrix>(leg.rows);
     row += leg.rows;
   }
   const int n_basic = row;  // = number of equalities
@@ -130,16 +131,9 @@ bool ContactElimination::factor(const MatrixXd& A, const VectorXd& b) {
     for (int a = 0; a < leg.rows; ++a)
       for (int k = 0; k < leg.rows; ++k) leg.AL(a, k) = A(leg.row + a, leg.dofs[k]);
     // A point foot (3) or a sole (6): fixed-size inverses (general triangular solves cost more).
-    if (leg.rows == 3) {
-      if (!solve_leg<3>(leg.AL, A, b, leg.row, leg.E, leg.c)) return false;
-    } else if (leg.rows == 6) {
-      if (!solve_leg<6>(leg.AL, A, b, leg.row, leg.E, leg.c)) return false;
-    } else {
-      leg.lu.compute(leg.AL);
-      if (!well_conditioned(leg.lu)) return false;
-      leg.E.noalias() = leg.lu.solve(A.block(leg.row, 0, leg.rows, nb_));
-      leg.c.noalias() = leg.lu.solve(b.segment(leg.row, leg.rows));
-    }
+    const bool solved = leg.rows == 3 ? solve_leg<3>(leg.AL, A, b, leg.row, leg.E, leg.c)
+                                      : solve_leg<6>(leg.AL, A, b, leg.row, leg.E, leg.c);
+    if (!solved) return false;
     // Base rows: M̃ = A_0b − Σ A_0L E, b̃ = b_0 − Σ A_0L c.
     for (int k = 0; k < leg.rows; ++k) {
       const auto a0 = A.col(leg.dofs[k]).head<6>();
@@ -177,15 +171,10 @@ void ContactElimination::add_basic_costs(const VectorXd& W, const VectorXd& L, M
   Eigen::Matrix<double, 6, 6> S = W.head<6>().asDiagonal();
   Vector6d l = L.head<6>();
   for (const Leg& leg : legs_) {
-    if (leg.rows == 3) {
+    if (leg.rows == 3)
       add_leg_basic_costs<3>(leg.E, W, L, leg.row, S, l);
-    } else if (leg.rows == 6) {
+    else
       add_leg_basic_costs<6>(leg.E, W, L, leg.row, S, l);
-    } else {  // (rows of E scaled into a fixed-capacity matrix: no temporary on the heap)
-      LegMatrix6 WE = W.segment(leg.row, leg.rows).asDiagonal() * leg.E;
-      S.noalias() += leg.E.transpose() * WE;
-      l.noalias() -= leg.E.transpose() * L.segment(leg.row, leg.rows);
-    }
   }
   SZ_.noalias() = S.lazyProduct(Zb_);
   H.topLeftCorner(nz_, nz_).triangularView<Eigen::Lower>() += Zb_.transpose().lazyProduct(SZ_);

@@ -18,7 +18,7 @@ namespace wbid {
 class ContactElimination {
  public:
   /// Sets up the index sets; returns false when the problem lacks the structure (fixed base,
-  /// compliant contacts, legs that share joints or do not match their contact's rows).
+  /// compliant contacts, legs that share joints or do not match their contact's 3 or 6 rows).
   bool setup(const RobotModel& robot, const ContactSet& contacts);
   /// Solves the equalities A y = b (base rows, then the contacts' rows) for y_B = y_B0 + X z.
   /// Returns false when a leg or the base block is near singular.
@@ -29,7 +29,6 @@ class ContactElimination {
   int z_index(int j) const { return z_index_[j]; }
   /// Row of X of the basic variable y_j, or −1 if it is free.
   int basic_index(int j) const { return basic_index_[j]; }
-  const MatrixXd& X() const { return X_; }
   int num_basic() const { return static_cast<int>(basic_.size()); }
   const VectorXd& yB0() const { return yB0_; }
   /// Rows R y (r x n) as R_z z + offset: R_z = R_N + R_B X, offset += R_B y_B0.
@@ -52,7 +51,6 @@ class ContactElimination {
     LegMatrix AL;  // rows x rows
     LegMatrix6 E;  // rows x 6
     LegVector c;
-    Eigen::PartialPivLU<LegMatrix> lu;
   };
   int n_ = 0, nb_ = 0, nz_ = 0;
   std::vector<Leg> legs_;
