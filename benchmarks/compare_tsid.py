@@ -36,7 +36,9 @@ wbid's scaling; so wbid uses acceleration_regularization = 1e-8 and
          regularises the 6D wrench, not the corner forces, so its task weight is set to 0).
 Timing: wbid `sol.timings.total` (C++ update + build + solve) and the Python wall time of
 Controller.step; TSID: perf_counter around computeProblemData + solver.solve (Python calls).
-The two libraries alternate in blocks of steps so both see the same machine load.
+The two libraries alternate in blocks of steps so both see the same machine load; the first step
+of each block is run but not timed (the other library's block left the cache cold: 60-100 µs for
+wbid, a harness artefact that would otherwise be 0.4 % of the steps with blocks of 250).
 """
 
 from __future__ import annotations
@@ -67,6 +69,13 @@ ACC_REG = 1e-8           # = TSID's Hessian regularisation (wbid scaling)
 WBID_SOLVER = ["eiquadprog"]  # set by --wbid-solver
 TSID_HESSIAN_REG = 1e-8  # DEFAULT_HESSIAN_REGULARIZATION in TSID's eiquadprog solvers
 PROBLEMS = ["hyq_standing", "hyq_crawl", "talos_standing", "talos_sway"]
+OPTIONAL_PROBLEMS = ["hyq_crawl_fast"]  # run with --problems
+# Crawl timings [s] and CoM targets (margin [m] inside the support triangle; None: its centroid).
+CRAWLS = {"hyq_crawl": {"shift": 0.3, "swing": 0.5, "margin": 0.04},
+          "hyq_crawl_fast": {"shift": 0.1, "swing": 0.3, "margin": None}}
+# The two stance feet that are diagonal to each other when a foot swings.
+DIAGONAL = {"lf_foot": ("lh_foot", "rf_foot"), "rh_foot": ("lh_foot", "rf_foot"),
+            "rf_foot": ("lf_foot", "rh_foot"), "lh_foot": ("lf_foot", "rh_foot")}
 
 
 def _import(name):
@@ -120,12 +129,39 @@ class Scenario:
         self.tau_max = np.array(model.effortLimit[6:])
         self.base_R = pin.Quaternion(self.q0[6], *self.q0[3:6]).toRotationMatrix()
 
-    # Contact schedule: the foot in swing at step k (None: all contacts).
+    # Contact schedule: the foot in swing at step k (None: all contacts). Per foot: the CoM
+    # shifts into the support triangle of the other feet, the foot swings, the CoM shifts back.
+    def _crawl_phase(self, k: int):
+        """(foot, phase, time in phase) of the crawl at step k."""
+        sh, sw = CRAWLS[self.name]["shift"], CRAWLS[self.name]["swing"]
+        n_sh, n_sw = round(sh / DT), round(sw / DT)
+        period = 2 * n_sh + n_sw
+        foot, j = CRAWL_ORDER[(k // period) % 4], k % period
+        if j < n_sh:
+            return foot, "shift", j * DT
+        if j < n_sh + n_sw:
+            return foot, "swing", (j - n_sh) * DT
+        return foot, "back", (j - n_sh - n_sw) * DT
+
     def swing_foot(self, k: int):
-        if self.name != "hyq_crawl":
+        if self.name not in CRAWLS:
             return None
-        j = k % 500
-        return CRAWL_ORDER[(k // 500) % 4] if 100 <= j < 400 else None
+        foot, phase, _ = self._crawl_phase(k)
+        return foot if phase == "swing" else None
+
+    def com_target(self, foot: str) -> np.ndarray:
+        """Where the CoM goes before `foot` swings (xy offset from c0)."""
+        stance = {f: self.frames[f][0][:2] for f in HYQ_FEET if f != foot}
+        margin = CRAWLS[self.name]["margin"]
+        if margin is None:  # the triangle's centroid
+            return np.mean(list(stance.values()), axis=0) - self.c0[:2]
+        # The closest point to c0 at `margin` inside the triangle's diagonal edge (the edge between
+        # the two stance feet diagonal to each other), as wbid's crawl planner does.
+        a, b = (stance[f] for f in DIAGONAL[foot])
+        apex = next(p for f, p in stance.items() if f not in DIAGONAL[foot])
+        n = np.array([-(b - a)[1], (b - a)[0]]) / np.linalg.norm(b - a)
+        n *= np.sign(n @ (apex - a))
+        return max(0.0, margin - n @ (self.c0[:2] - a)) * n
 
     def com_reference(self, k: int):
         t = k * DT
@@ -135,32 +171,27 @@ class Scenario:
             p[1] += amp * math.sin(w * t)
             v[1] = amp * w * math.cos(w * t)
             a[1] = -amp * w * w * math.sin(w * t)
-        elif self.name == "hyq_crawl":
-            foot = CRAWL_ORDER[(k // 500) % 4]
-            stance = [self.frames[f][0] for f in HYQ_FEET if f != foot]
-            target = np.mean(stance, axis=0)
-            j, T = k % 500, 0.1
-            if j < 100:       # shift towards the support triangle
-                x, sign = j / 100, 1.0
-            elif j < 400:
-                x, sign = None, 0.0
-            else:             # back to the middle
-                x, sign = (j - 400) / 100, -1.0
-            if x is None:
+        elif self.name in CRAWLS:
+            foot, phase, tp = self._crawl_phase(k)
+            T = CRAWLS[self.name]["shift"]
+            delta = np.r_[self.com_target(foot), 0.0]
+            if phase == "swing":
                 s, ds, dds = 1.0, 0.0, 0.0
-            else:
-                s0 = 3 * x * x - 2 * x ** 3
-                s = s0 if sign > 0 else 1 - s0
-                ds = sign * (6 * x - 6 * x * x) / T
-                dds = sign * (6 - 12 * x) / T ** 2
-            delta = np.array([target[0] - self.c0[0], target[1] - self.c0[1], 0.0])
+            else:  # rest-to-rest quintic, out then back
+                x = tp / T
+                s = x ** 3 * (10 - 15 * x + 6 * x * x)
+                ds = 30 * x * x * (1 - x) ** 2 / T
+                dds = 60 * x * (1 - x) * (1 - 2 * x) / T ** 2
+                if phase == "back":
+                    s, ds, dds = 1 - s, -ds, -dds
             p, v, a = self.c0 + s * delta, ds * delta, dds * delta
         return p, v, a
 
     def swing_reference(self, k: int, foot: str):
         p0 = self.frames[foot][0]
-        h, T = 0.05, 0.3
-        x = ((k % 500) - 100) / 300
+        _, _, tp = self._crawl_phase(k)
+        h, T = 0.05, CRAWLS[self.name]["swing"]
+        x = tp / T
         p = p0 + np.array([0, 0, h * math.sin(math.pi * x)])
         v = np.array([0, 0, h * math.pi * math.cos(math.pi * x) / T])
         a = np.array([0, 0, -h * math.pi ** 2 * math.sin(math.pi * x) / T ** 2])
@@ -172,7 +203,7 @@ class Scenario:
         v = np.zeros(self.nv)
         q[7:] += 1e-3 * math.sin(math.pi * t)
         v[6:] = 1e-3 * math.pi * math.cos(math.pi * t)
-        if self.name in ("talos_sway", "hyq_crawl"):  # the base follows the CoM reference
+        if self.name == "talos_sway" or self.name in CRAWLS:  # the base follows the CoM reference
             p, dp, _ = self.com_reference(k)
             q[0:2] += (p - self.c0)[0:2]
             v[0:3] = self.base_R.T @ np.array([dp[0], dp[1], 0.0])  # LOCAL base velocity
@@ -212,7 +243,7 @@ class WbidRunner:
             c.set_reference(*sc.frames[f])
             self.contacts[f] = c
             self.ctrl.add_contact(c)
-            if sc.name == "hyq_crawl":
+            if sc.name in CRAWLS:
                 self.swing[f] = wbid.FrameTask(robot, f, name="swing:" + f, weight=1.0,
                                                type=wbid.FrameTaskType.Position,
                                                axes=wbid.Axes.World, kp=SWING_KP, kd=SWING_KD)
@@ -294,7 +325,7 @@ class TsidRunner:
             c.setReference(M)
             self.contacts[f] = c
             self.form.addRigidContact(c, self.reg_weight, 1.0, 0)
-            if sc.name == "hyq_crawl":
+            if sc.name in CRAWLS:
                 task = tsid.TaskSE3Equality("swing:" + f, self.robot, f)
                 task.setKp(SWING_KP * np.ones(6))
                 task.setKd(SWING_KD * np.ones(6))
@@ -371,7 +402,7 @@ def run_problem(name, libs, steps, warmup, block):
     runners = [cls(sc, mod) for cls, mod in libs]
     total = warmup + steps
     rec = {r.name: {"tau": np.zeros((total, sc.na)), "ok": np.zeros(total, bool),
-                    "lib_us": np.full(total, np.nan), "wall_us": np.zeros(total),
+                    "lib_us": np.full(total, np.nan), "wall_us": np.full(total, np.nan),
                     "build_us": np.full(total, np.nan), "solve_us": np.full(total, np.nan)}
            for r in runners}
     states = [sc.state(k) for k in range(total)]
@@ -392,6 +423,9 @@ def run_problem(name, libs, steps, warmup, block):
                         R["build_us"][k], R["solve_us"][k] = parts
                     if k == 0:  # all contacts active at k == 0 in every problem
                         dims[r.name] = r.dims()
+                    if k == k0:  # not timed: the other library's block left the cache cold
+                        for key in ("lib_us", "wall_us", "build_us", "solve_us"):
+                            R[key][k] = np.nan
     finally:
         if gc_was:
             gc.enable()
@@ -492,7 +526,7 @@ def load(paths):
                     continue
                 results.setdefault(name, {}).setdefault(lib, {})[key] = z[k]
     la = tuple(np.max(loads, axis=0)) if loads else os.getloadavg()
-    return {n: results[n] for n in PROBLEMS if n in results}, la
+    return {n: results[n] for n in PROBLEMS + OPTIONAL_PROBLEMS if n in results}, la
 
 
 def main():
@@ -500,7 +534,8 @@ def main():
     parser.add_argument("--steps", type=int, default=6000, help="timed steps per problem")
     parser.add_argument("--warmup", type=int, default=200)
     parser.add_argument("--block", type=int, default=250, help="steps per alternation block")
-    parser.add_argument("--problems", nargs="*", default=PROBLEMS, choices=PROBLEMS)
+    parser.add_argument("--problems", nargs="*", default=PROBLEMS,
+                        choices=PROBLEMS + OPTIONAL_PROBLEMS)
     parser.add_argument("--only", choices=["wbid", "tsid"])
     parser.add_argument("--wbid-solver", default="eiquadprog",
                         help="wbid's QP backend (eiquadprog: the same solver as TSID's)")

@@ -155,8 +155,18 @@ void ContactSet::add(std::shared_ptr<Contact> contact) {
   if (!contact) throw std::invalid_argument("wbid: null contact");
   if (contains(contact->name()))
     throw std::invalid_argument("wbid: a contact named '" + contact->name() + "' is already active");
-  contacts_.push_back(std::move(contact));
+  if (rank(contact->name()) < 0) first_added_.push_back(contact->name());
+  const int r = rank(contact->name());
+  auto it = contacts_.begin();
+  while (it != contacts_.end() && rank((*it)->name()) < r) ++it;
+  contacts_.insert(it, std::move(contact));
   reindex();
+}
+
+int ContactSet::rank(const std::string& name) const {
+  for (size_t i = 0; i < first_added_.size(); ++i)
+    if (first_added_[i] == name) return static_cast<int>(i);
+  return -1;
 }
 
 bool ContactSet::remove(const std::string& name) {

@@ -92,9 +92,12 @@ void DaqpSolver::solve(const QpProblem& qp, QpResult& result) {
       return;
     }
   } else {
-    // Same shape: new data, the working set of the last solve is the starting guess.
-    const int flag = daqp_update_ldp(DAQP_UPDATE_Rinv + DAQP_UPDATE_M + DAQP_UPDATE_v + DAQP_UPDATE_d,
-                                     &s.work, &s.problem);
+    // Same shape: new data, the working set of the last solve is the starting guess. When that
+    // set is empty, DAQP first checks the unconstrained optimum (one Cholesky factorisation, no M):
+    // the common case of a standing robot whose limits and cones are all slack.
+    const int flag = daqp_update_ldp(
+        DAQP_UPDATE_Rinv + DAQP_UPDATE_M + DAQP_UPDATE_v + DAQP_UPDATE_d + DAQP_UPDATE_unconstrained,
+        &s.work, &s.problem);
     if (flag < 0) {
       result.status = QpStatus::Infeasible;
       result.y.setZero(n);

@@ -9,7 +9,7 @@ bool SchurReduction::reduce(const QpProblem& qp) {
   column_max_ = qp.C.cwiseAbs().colwise().maxCoeff().transpose();
   const int nu = static_cast<int>((column_max_.array() == 0.0).count());
   const int nc = n - nu;
-  if (nu == 0 || nc == 0) return false;
+  if (nu < kMinFreeVariables || nc == 0) return false;
   constrained_.resize(nc);  // no allocation while the sizes stay
   free_.resize(nu);
   for (int j = 0, c = 0, u = 0; j < n; ++j) {

@@ -104,14 +104,16 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
   com->set_kd(20.0);
   auto posture = std::make_shared<PostureTask>(robot, "posture", 1e-2);
   auto trunk = std::make_shared<FrameTask>(robot, "trunk", "trunk", 0.5, FrameTaskType::Orientation);
-  auto swing = std::make_shared<FrameTask>(robot, "rh_foot", "swing", 1.0, FrameTaskType::Position);
   controller.add_task(com);
   controller.add_task(posture);
   controller.add_task(trunk);
   std::vector<std::shared_ptr<Contact>> contacts;
+  std::vector<std::shared_ptr<FrameTask>> swings;
   for (const char* foot : kFeet) {
     contacts.push_back(std::make_shared<PointContact>(robot, foot));
     controller.add_contact(contacts.back());
+    swings.push_back(std::make_shared<FrameTask>(robot, foot, std::string("swing:") + foot, 1.0,
+                                                 FrameTaskType::Position));
   }
   const VectorXd q0 = robot.reference_configuration("standing");
   posture->set_reference_from_configuration(q0);
@@ -125,32 +127,29 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
     const Solution& sol = controller.step(q, v);
     ASSERT_TRUE(sol.ok()) << sol.message;
   };
-  // A walk's switches: lift-off removes the contact and adds the swing task, touchdown undoes it.
-  auto lift_off = [&] {
-    controller.remove_contact("rh_foot");
-    controller.add_task(swing);
+  // A crawl's switches: lift-off removes the foot's contact and adds its swing task, touchdown
+  // undoes it; the feet in the crawl order, so the contacts are re-added in another order than
+  // the first one (they take back their places: the same five contact sets every cycle).
+  auto step_with = [&](int foot, int ticks) {
+    controller.remove_contact(kFeet[foot]);
+    controller.add_task(swings[foot]);
+    for (int k = 0; k < ticks; ++k) tick(k);
+    controller.add_contact(contacts[foot]);
+    controller.remove_task(swings[foot]->name());
+    for (int k = 0; k < ticks; ++k) tick(k);
   };
-  auto touch_down = [&] {
-    controller.add_contact(contacts[3]);
-    controller.remove_task("swing");
-  };
-  // Warm-up: every shape once (4 feet, then 3 feet with the swing task).
+  const int crawl_order[] = {0, 3, 2, 1};  // lf, rh, rf, lh
+  // Warm-up: every shape once (4 feet, then each set of 3 feet with its swing task).
   for (int k = 0; k < 5; ++k) tick(k);
-  lift_off();
-  for (int k = 0; k < 5; ++k) tick(k);
-  touch_down();
+  for (int foot : crawl_order) step_with(foot, 5);
   BindingLimits limits(controller);
 
   const long n = count_allocations([&] {
-    for (int k = 0; k < 200; ++k) {
-      if (k == 100) lift_off();
-      tick(k);
-    }
-    touch_down();
-    for (int k = 0; k < 50; ++k) tick(k);
+    for (int cycle = 0; cycle < 2; ++cycle)
+      for (int foot : crawl_order) step_with(foot, 25);
     limits.run(tick);
   });
-  EXPECT_EQ(n, 0) << "heap allocations in 290 control steps";
+  EXPECT_EQ(n, 0) << "heap allocations in 440 control steps";
 }
 
 TEST_P(Allocations, TalosStandingAllocatesNothing) {

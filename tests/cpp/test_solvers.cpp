@@ -74,13 +74,13 @@ TEST(QpSolvers, BackendsAgreeWithInequalities) {
 }
 
 TEST(SchurReduction, SolvesTheOriginalQp) {
-  // Variables 0, 3, 4, 8 in no inequality row: the reduced QP and the expansion must give the
+  // Variables 0, 3, 4, 8, 9, 11 in no inequality row: the reduced QP and the expansion must give the
   // original QP's solution and active set, with several rows active.
   auto solver = make_solver("eiquadprog");
   SchurReduction schur;
   for (unsigned seed = 1; seed <= 10; ++seed) {
-    QpProblem qp = random_qp(10, 0, 12, 300 + seed);
-    for (int j : {0, 3, 4, 8}) qp.C.col(j).setZero();
+    QpProblem qp = random_qp(12, 0, 12, 300 + seed);
+    for (int j : {0, 3, 4, 8, 9, 11}) qp.C.col(j).setZero();
     qp.g *= 5.0;  // push the unconstrained optimum out of the box
     QpResult direct, reduced, expanded;
     solver->solve(qp, direct);
@@ -95,9 +95,12 @@ TEST(SchurReduction, SolvesTheOriginalQp) {
     EXPECT_EQ(expanded.active, direct.active) << "seed " << seed;
     EXPECT_GT(direct.active.cwiseAbs().sum(), 0) << "seed " << seed;
   }
-  // Nothing to reduce: every variable constrained, or equalities present.
+  // Nothing to reduce: every variable constrained, equalities present, or too few free variables.
   EXPECT_FALSE(schur.reduce(random_qp(6, 0, 8, 1)));
   EXPECT_FALSE(schur.reduce(random_qp(6, 2, 8, 1)));
+  QpProblem few = random_qp(10, 0, 12, 1);
+  for (int j = 0; j < SchurReduction::kMinFreeVariables - 1; ++j) few.C.col(j).setZero();
+  EXPECT_FALSE(schur.reduce(few));
 }
 
 TEST(QpSolvers, InfeasibleIsReported) {

@@ -135,8 +135,9 @@ def test_contacts_can_be_added_and_removed():
 
 
 def test_leg_elimination_follows_contact_switches():
-    """Contacts re-added in another order: the QP is still the eliminated one (12 free variables
-    for HyQ), with the solution of the QP that keeps the equalities."""
+    """Contacts released and re-added: they take back their places (the same contact set, not a
+    permutation of it), and the QP is still the eliminated one (12 free variables for HyQ), with
+    the solution of the QP that keeps the equalities."""
     out = {}
     for eliminate in (True, False):
         robot, ctrl, q, com = hyq_standing(eliminate_contacts=eliminate)
@@ -147,7 +148,7 @@ def test_leg_elimination_follows_contact_switches():
             ctrl.add_contact(contact)
         sol = ctrl.step(q, np.zeros(robot.nv))
         assert sol.ok, sol.message
-        assert ctrl.contact_names == ["lh_foot", "rf_foot", "lf_foot", "rh_foot"]
+        assert ctrl.contact_names == HYQ_FEET
         out[eliminate] = sol.tau, ctrl.qp.g.size, ctrl.qp.b.size
     assert out[True][1:] == (12, 0)
     assert out[False][1:] == (30, 18)

@@ -121,6 +121,9 @@ class SurfaceContact : public Contact {
 };
 
 /// The active contacts, with the offset of each one's force variables in f.
+/// They are kept in the order their names were first added: a contact removed and added again
+/// (a swing foot touching down) takes back its place, so a controller sees the same few contact
+/// sets over a gait, not a new permutation of them at each step.
 class ContactSet {
  public:
   void add(std::shared_ptr<Contact> contact);
@@ -139,7 +142,9 @@ class ContactSet {
 
  private:
   void reindex();
+  int rank(const std::string& name) const;  // in first_added_, or -1
   std::vector<std::shared_ptr<Contact>> contacts_;
+  std::vector<std::string> first_added_;
   std::vector<int> offsets_;
   int nf_ = 0, motion_rows_ = 0;
 };

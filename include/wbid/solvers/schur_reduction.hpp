@@ -14,6 +14,10 @@ namespace wbid {
 
 class SchurReduction {
  public:
+  /// Fewer free variables are left in the QP: the reduction then costs more than it saves
+  /// (callgrind, DAQP: +2k instructions per step for a quadruped's 3 swing-leg accelerations;
+  /// −95k for Talos' 20 upper-body ones).
+  static constexpr int kMinFreeVariables = 6;
   /// Forms the reduced QP of `qp` when it has no equality and some variables in no inequality
   /// row; false otherwise (or when H_uu is not positive definite): solve `qp` itself then.
   bool reduce(const QpProblem& qp);
