@@ -15,9 +15,15 @@ Problems (identical definitions in both libraries, dt = 1 ms, states prescribed,
   hyq_standing   HyQ, 4 point contacts (mu 0.7, 4-facet outer pyramid), CoM task (kp 100, kd 20,
                  w 1, reference fixed), posture (kp 10, kd 2 sqrt 10, w 1e-2, ref "standing"),
                  torque bounds = URDF effort.
-  hyq_crawl      Same plus contact switches: every 0.5 s one foot (lf, rh, rf, lh) is released for
-                 0.3 s and tracked by a swing position task (kp 100, kd 20, w 1, 5 cm lift); the
-                 CoM reference moves to the centroid of the 3 stance feet and the base follows it.
+  hyq_crawl      Same plus contact switches, at a crawl's pace (wbid's crawl planner: 0.6 s of CoM
+                 shift per step, 0.5 s swing): per foot (lf, rh, rf, lh) the CoM moves in 0.3 s
+                 (rest-to-rest quintic) to 4 cm inside the diagonal edge of the other feet's
+                 support triangle, the foot is released for 0.5 s and tracked by a swing position
+                 task (kp 100, kd 20, w 1, 5 cm lift), the CoM moves back in 0.3 s; the base
+                 follows the CoM reference.
+  hyq_crawl_fast (--problems) the previous harness crawl, a stress case: 0.1 s shifts to the
+                 triangle's centroid (up to 12 g of CoM acceleration, the torque limits bind in
+                 every four-foot phase) and 0.3 s swings.
   talos_standing Talos, two 6D sole contacts (4 corners of a 0.2 x 0.1 m rectangle each), CoM
                  fixed + posture (ref "half_sitting"), torque bounds.
   talos_sway     Same with a sinusoidal CoM y reference (5 cm, 0.5 Hz, feed-forward vel/acc); the

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import pathlib
 import sys
 import time
@@ -216,7 +217,9 @@ def part_estimate(out, duration, report):
 WALK_KEYS = [("distance", "distance m", 1, ".3f"), ("com_err_3d_rms", "CoM RMS mm", 1e3, ".2f"),
              ("com_err_3d_max", "CoM max mm", 1e3, ".2f"), ("swing_err_max", "swing err mm", 1e3, ".1f"),
              ("foot_slip_max", "slip mm", 1e3, ".2f"), ("contact_slip_max", "contact slip mm", 1e3, ".2f"),
-             ("tau_ratio_max", "max τ/limit", 1, ".2f"), ("base_height_min", "base z min m", 1, ".4f"),
+             ("tau_ratio_max", "max τ/limit", 1, ".2f"), ("base_z_ptp", "z p-p mm", 1e3, ".2f"),
+             ("base_roll_ptp", "roll p-p °", 180 / math.pi, ".3f"),
+             ("base_pitch_ptp", "pitch p-p °", 180 / math.pi, ".3f"),
              ("qp_failures", "QP fail", 1, "d"), ("fell", "fell", None, "")]
 
 

@@ -380,7 +380,8 @@ _UNITS = {
     "distance": "m", "mean_speed": "m/s", "duration": "s", "wall_time": "s",
     "com_err_xy_max": "m", "com_err_xy_rms": "m", "com_err_3d_max": "m", "com_err_3d_rms": "m",
     "swing_err_max": "m", "foot_slip_max": "m", "contact_slip_max": "m", "step_time_median_us": "µs",
-    "step_time_p99_us": "µs", "base_height_min": "m", "base_height_max": "m",
+    "step_time_p99_us": "µs", "base_height_min": "m", "base_height_max": "m", "base_z_ptp": "m",
+    "base_roll_ptp": "rad", "base_pitch_ptp": "rad",
     "base_drift": "m", "planned_distance": "m", "com_drift": "m",
 }
 
@@ -523,8 +524,11 @@ def run_walk(
         stance_contact_lost_ticks: ticks where a fully loaded planned-stance foot had no
         contact; early_touchdowns; qp_failures; step_time_{median,p99}_us (``sol.timings.total``
         of the solved ticks; wall time, so it depends on the machine's load);
-        base_height_{min,max}; fell, fall_reason; ticks; wall_time (s).
+        base_height_{min,max}; base_{z,roll,pitch}_ptp (peak-to-peak after the first second);
+        fell, fall_reason; ticks; wall_time (s).
     """
+    from .sim.conversions import base_rpy
+
     config = load_config(config_name) if isinstance(config_name, str) else config_name
     sim = _make_sim(config, sim)
     ckw = dict(formulation=formulation, solver=solver, com_level=com_level, gains=gains,
@@ -585,7 +589,7 @@ def run_walk(
 
     L = {k: [] for k in ("t", "com", "com_ref", "com_vel", "base_pos", "base_height", "feet",
                          "swing_ref", "swing_foot", "stance", "load", "contact", "forces", "tau",
-                         "qp_ok", "step_time", "solve_time", "ctrl_forces", "foot_omega")}
+                         "qp_ok", "step_time", "solve_time", "ctrl_forces", "foot_omega", "base_rpy")}
     support, support_t = [], []
     last_phase = None
     foot_index = {f: i for i, f in enumerate(feet_names)}
@@ -623,6 +627,7 @@ def run_walk(
             L["com_vel"].append(np.array(wc.ctrl.state.com_velocity))
             L["base_pos"].append(q[:3].copy())
             L["base_height"].append(float(q[2]))
+            L["base_rpy"].append(base_rpy(q))
             L["feet"].append(np.array([feet_pos[f] for f in feet_names]))
             L["foot_omega"].append(np.array(  # world angular velocity of the feet (sim state)
                 [np.array(wc.ctrl.state.frame_velocity(wc.foot_ids[f]))[3:] for f in feet_names]))
@@ -681,6 +686,10 @@ def run_walk(
 
         plot_walk(result, plot)
     return result
+
+
+def _ptp(x: np.ndarray) -> float:
+    return float(np.ptp(x)) if len(x) else 0.0
 
 
 def _max_stance_slip(feet: np.ndarray, contact: np.ndarray, stance: np.ndarray) -> np.ndarray:
@@ -773,6 +782,10 @@ def _walk_summary(logs, wc, planner, fell, fall_reason, wall, feet_names) -> dic
         "step_time_p99_us": float(np.percentile(st, 99)) if len(st) else float("nan"),
         "base_height_min": float(logs["base_height"].min()) if n else 0.0,
         "base_height_max": float(logs["base_height"].max()) if n else 0.0,
+        # base oscillation after the first second (the crawl's trunk reference is level)
+        "base_z_ptp": _ptp(logs["base_height"][t > t[0] + 1.0]) if n else 0.0,
+        "base_roll_ptp": _ptp(logs["base_rpy"][t > t[0] + 1.0, 0]) if n else 0.0,
+        "base_pitch_ptp": _ptp(logs["base_rpy"][t > t[0] + 1.0, 1]) if n else 0.0,
         "fell": bool(fell),
         "fall_reason": fall_reason,
         "ticks": n,

@@ -20,12 +20,14 @@ Actuated-joint torques ``tau`` are in Pinocchio's order, i.e. the order of v[6:]
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Sequence
 
 import numpy as np
 
 __all__ = [
     "JointMap",
+    "base_rpy",
     "quat_wxyz_to_xyzw",
     "quat_xyzw_to_wxyz",
     "quat_xyzw_to_matrix",
@@ -267,3 +269,13 @@ class JointMap:
     def ctrl_to_tau(self, ctrl: np.ndarray) -> np.ndarray:
         """MuJoCo ctrl -> actuated torques in Pinocchio order."""
         return np.asarray(ctrl, dtype=float)[self.ctrl_index]
+
+
+def base_rpy(q: np.ndarray) -> np.ndarray:
+    """ZYX Euler angles (roll about x, pitch about y, yaw about z) of the base rotation of a
+    free-flyer configuration ``q`` (Pinocchio order: quaternion x, y, z, w in ``q[3:7]``)."""
+    x, y, z, w = q[3:7]
+    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.array([roll, pitch, yaw])

@@ -84,6 +84,15 @@ class ContactModel:
             compliant contact is raised to what it can reach this tick with a normal foot
             acceleration of at most ``relax_accel`` (m/s²):
             f_max ← max(f_max, f₀ − T (K T + D) relax_accel), f₀ the force with ε̈ = 0.
+        load_task_weight: weight (per N²) of a force task on a compliant foot during the walk's
+            load / unload ramps: normal force load(t + T) · m g / n_feet while loading, load(t + T)
+            × its force at the start while unloading, tangential 0. A rigid contact's force is a
+            free variable that the QP takes to the ramp's bound; a compliant one's follows the
+            penetration, which the QP otherwise changes only as far as the other tasks ask (a
+            touched-down foot takes its share late and its friction cone binds on a small normal
+            force). 0 (default): the bound only. Measured (0.5 m crawl, weight 1e-3): on 10 kN/m
+            the swing error falls 11.0 → 2.8 mm and the slip 5.9 → 4.7 mm, the CoM error rises
+            0.38 → 0.40 mm; on 5 kN/m the CoM error rises 1.04 → 1.53 mm.
         horizon: preview horizon T (s) of the compliant force law (``CompliantContact.horizon``,
             module doc); None (or T < dt) = the control period, the exact one-tick model. A longer
             T lets the QP choose the force the terrain will deliver T later (the legs move to
@@ -99,6 +108,7 @@ class ContactModel:
     init: str = "force"
     relax_accel: float = 50.0
     horizon: Optional[float] = 0.02
+    load_task_weight: float = 0.0
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -219,6 +229,8 @@ class SoftWalkController(WalkController):
         self.damping_coef = {f: self.contact_model.damping for f in self.feet}
         self.measured_penetration = {f: np.nan for f in self.feet}
         self._fmax_target: dict[str, float] = {}
+        self._load_tasks: dict = {}
+        self._ramp_from: dict[str, float] = {}
 
     # ------------------------------------------------------------------ contacts
     def _make_contact(self, foot: str):
@@ -368,8 +380,51 @@ class SoftWalkController(WalkController):
 
     def set_reference(self, ref, com_offset=None) -> None:
         super().set_reference(ref, com_offset)
+        if self.compliant:  # the ramps bound the force planned for t + T
+            for f in self.feet:
+                if self.ctrl.has_contact(f) and f == getattr(ref.phase, "foot", None):
+                    self.contacts[f].set_normal_force_bounds(0.0, self._load_ahead(ref, f) * self.f_nominal)
         self._fmax_target = {f: self.contacts[f].max_normal_force for f in self.feet
                              if self.ctrl.has_contact(f)}
+        if self.compliant and self.contact_model.load_task_weight > 0:
+            self._update_load_tasks(ref)
+
+    def _load_ahead(self, ref, foot: str) -> float:
+        """The load factor of ``foot`` at t + T (T its contact's horizon): a compliant contact's
+        QP force is the one the terrain delivers T later, so that is the force the walk's
+        load / unload ramp bounds (at lift-off the foot then carries nothing)."""
+        from ..gait.trajectories import smooth_ramp
+
+        ph = ref.phase
+        if ph is None or ph.foot != foot or ph.kind not in ("load", "unload"):
+            return float(ref.load.get(foot, 1.0))
+        s = smooth_ramp(ref.t - ph.t0 + self.contacts[foot].horizon, ph.duration)
+        return s if ph.kind == "load" else 1.0 - s
+
+    def _update_load_tasks(self, ref) -> None:
+        """The normal-force task of each compliant foot in a load / unload ramp (ContactModel)."""
+        import wbid
+
+        share = self.mass * 9.81 / len(self.feet)
+        unloading = ref.phase is not None and ref.phase.kind == "unload"
+        for f in self.feet:
+            name = f"load_{f}"
+            load = float(ref.load.get(f, 1.0))
+            ramping = self.ctrl.has_contact(f) and 0.0 < load < 1.0
+            load = self._load_ahead(ref, f)
+            if ramping:
+                task = self._load_tasks.get(f)
+                if task is None:
+                    task = self._load_tasks[f] = wbid.ContactForceTask(
+                        f, 3, name=name, weight=self.contact_model.load_task_weight)
+                if not self.ctrl.has_task(name):
+                    self.ctrl.add_task(task)
+                    # unloading: from the force the foot carries; loading: up to its share
+                    self._ramp_from[f] = (float(self.ctrl.contact_force(f)[2]) if unloading
+                                          and self.ctrl.solution.ok else share)
+                task.set_reference(np.array([0.0, 0.0, load * self._ramp_from[f]]))
+            elif self.ctrl.has_task(name):
+                self.ctrl.remove_task(name)
 
     def step(self, q, v):
         if self.compliant:

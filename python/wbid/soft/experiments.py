@@ -28,6 +28,7 @@ import numpy as np
 
 from ..robots import load_config, reference_configuration
 from ..sim import GroundParams, GroundPatch, MujocoSim
+from ..sim.conversions import base_rpy
 from .controller import ContactModel, SoftWalkController
 from .estimator import EstimatorParams, TerrainEstimator
 
@@ -180,15 +181,6 @@ class StandRun:
         return {"label": self.label, **self.metrics}
 
 
-def _rpy(q) -> np.ndarray:
-    x, y, z, w = q[3:7]
-    # ZYX Euler angles of the base rotation (roll about x, pitch about y, yaw about z)
-    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return np.array([roll, pitch, yaw])
-
-
 def settle(sim: MujocoSim, terrain: Terrain, duration: float = 0.5, controller_kw: Optional[dict] = None):
     """Resets the sim to the reference posture lowered by the mean static penetration and runs the
     rigid-contact controller for ``duration``. Returns the posture reference q0."""
@@ -272,7 +264,7 @@ def run_stand(
         L["trunk"].append(np.array(wc.ctrl.state.frame_position(wc.trunk_id)))
         L["trunk_ref"].append(trunk0 + dp)
         L["base_pos"].append(q[:3].copy())
-        L["rpy"].append(_rpy(q))
+        L["rpy"].append(base_rpy(q))
         L["pen"].append([r - fpos[f][2] for f in feet])
         pm = wc.model_penetrations()
         L["pen_model"].append([pm[f] for f in feet])
