@@ -21,9 +21,9 @@ Problems (identical definitions in both libraries, dt = 1 ms, states prescribed,
                  support triangle, the foot is released for 0.5 s and tracked by a swing position
                  task (kp 100, kd 20, w 1, 5 cm lift), the CoM moves back in 0.3 s; the base
                  follows the CoM reference.
-  hyq_crawl_fast (--problems) the previous harness crawl, a stress case: 0.1 s shifts to the
-                 triangle's centroid (up to 12 g of CoM acceleration, the torque limits bind in
-                 every four-foot phase) and 0.3 s swings.
+  hyq_crawl_fast (--problems) the previous harness crawl's timing, a stress case: 0.1 s
+                 (quintic) shifts to the triangle's centroid (up to 12 g of CoM acceleration, the
+                 torque limits bind in every four-foot phase) and 0.3 s swings.
   talos_standing Talos, two 6D sole contacts (4 corners of a 0.2 x 0.1 m rectangle each), CoM
                  fixed + posture (ref "half_sitting"), torque bounds.
   talos_sway     Same with a sinusoidal CoM y reference (5 cm, 0.5 Hz, feed-forward vel/acc); the

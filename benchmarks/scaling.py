@@ -4,7 +4,8 @@
 
 Robots: UR5 (6 DoF, fixed base, end-effector task), HyQ (18, 4 point contacts), G1 (35, 2 soles),
 Talos (38, 2 soles); each with CoM (or frame) + posture tasks and torque limits, both
-formulations, the active-set backends ("auto" picks eiquadprog or DAQP per solve). Then HyQ with 1-4 feet in contact. Prints a markdown table
+formulations, the active-set backends ("auto": DAQP, eiquadprog as a second opinion). Then HyQ
+with 1-4 feet in contact. Prints a markdown table
 (medians of the C++ step time over `--steps` steps, in µs) and writes a plot.
 """
 

@@ -12,9 +12,10 @@ namespace wbid {
 struct Controller::Workspace {
   Workspace(FormulationType type, const std::string& solver_name)
       : formulation(type), solver(make_solver(solver_name)) {}
-  // The problem this workspace serves: the active contacts (in order), their inequality rows,
-  // the enabled constraints.
-  std::vector<const Contact*> contacts;
+  // The problem this workspace serves: the active contacts (in order; held, so that a new contact
+  // cannot take a freed one's address and its leg elimination), their inequality rows, the
+  // enabled constraints.
+  std::vector<std::shared_ptr<const Contact>> contacts;
   int nf = -1, contact_rows = -1;
   unsigned constraints_mask = 0;
   Formulation formulation;
@@ -103,7 +104,7 @@ Controller::Workspace* Controller::find_workspace(unsigned mask) {
   auto same_contacts = [&](const Workspace& ws) {
     if (static_cast<int>(ws.contacts.size()) != contacts_.size() || ws.nf != contacts_.nf()) return false;
     for (int i = 0; i < contacts_.size(); ++i)
-      if (ws.contacts[i] != &contacts_[i]) return false;
+      if (ws.contacts[i].get() != &contacts_[i]) return false;
     return true;
   };
   for (auto& ws : workspaces_)
@@ -115,7 +116,7 @@ Controller::Workspace& Controller::workspace(unsigned mask) {
   if (Workspace* ws = find_workspace(mask)) return *ws;
   workspaces_.push_back(std::make_unique<Workspace>(settings_.formulation, settings_.solver));
   Workspace& ws = *workspaces_.back();
-  for (int i = 0; i < contacts_.size(); ++i) ws.contacts.push_back(&contacts_[i]);
+  for (int i = 0; i < contacts_.size(); ++i) ws.contacts.push_back(contacts_.pointer(i));
   ws.nf = contacts_.nf();
   ws.contact_rows = contact_inequality_rows();
   ws.constraints_mask = mask;

@@ -155,8 +155,11 @@ void ContactSet::add(std::shared_ptr<Contact> contact) {
   if (!contact) throw std::invalid_argument("wbid: null contact");
   if (contains(contact->name()))
     throw std::invalid_argument("wbid: a contact named '" + contact->name() + "' is already active");
-  if (rank(contact->name()) < 0) first_added_.push_back(contact->name());
-  const int r = rank(contact->name());
+  int r = rank(contact->name());
+  if (r < 0) {
+    r = static_cast<int>(first_added_.size());
+    first_added_.push_back(contact->name());
+  }
   auto it = contacts_.begin();
   while (it != contacts_.end() && rank((*it)->name()) < r) ++it;
   contacts_.insert(it, std::move(contact));

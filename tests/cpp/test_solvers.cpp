@@ -73,6 +73,31 @@ TEST(QpSolvers, BackendsAgreeWithInequalities) {
   }
 }
 
+TEST(QpSolvers, WarmStartedBackendsFollowSlackAndBindingQps) {
+  // No equalities: DAQP checks the unconstrained optimum when its working set is empty (the last
+  // solution had no active row). Alternate QPs whose optimum is inside the box and QPs where rows
+  // bind, on one instance per backend: the solutions and active sets must be eiquadprog's.
+  auto reference = make_solver("eiquadprog");
+  for (const auto& name : available_solvers()) {
+    auto solver = make_solver(name);
+    int slack = 0, binding = 0;
+    for (unsigned seed = 1; seed <= 24; ++seed) {
+      QpProblem qp = random_qp(12, 0, 16, 500 + seed);
+      qp.g *= seed % 3 == 0 ? 8.0 : 0.01;  // every third QP: the unconstrained optimum leaves the box
+      QpResult a, b;
+      reference->solve(qp, a);
+      solver->solve(qp, b);
+      ASSERT_EQ(a.status, QpStatus::Solved);
+      ASSERT_EQ(b.status, QpStatus::Solved) << name << " seed " << seed;
+      EXPECT_LT((a.y - b.y).norm(), 1e-6 * (1 + a.y.norm())) << name << " seed " << seed;
+      EXPECT_EQ(a.active, b.active) << name << " seed " << seed;
+      (a.active.any() ? binding : slack) += 1;
+    }
+    EXPECT_GE(slack, 8) << name;
+    EXPECT_GE(binding, 4) << name;
+  }
+}
+
 TEST(SchurReduction, SolvesTheOriginalQp) {
   // Variables 0, 3, 4, 8, 9, 11 in no inequality row: the reduced QP and the expansion must give the
   // original QP's solution and active set, with several rows active.

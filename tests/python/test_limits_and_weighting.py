@@ -122,8 +122,11 @@ def test_contacts_can_be_added_and_removed():
     sol = ctrl.step(q, np.zeros(robot.nv))
     assert sol.ok and sol.f.size == 9
     assert set(ctrl.contact_forces()) == set(HYQ_FEET[:3])
+    ctrl.remove_contact("lf_foot")
     # Unloading with a max normal force ramp: the released foot carries what it is allowed to.
     ctrl.add_contact(wbid.PointContact(robot, "rh_foot"))
+    ctrl.add_contact(wbid.PointContact(robot, "lf_foot"))
+    assert ctrl.contact_names == HYQ_FEET  # new objects with the names take the names' places
     ctrl.contact("rh_foot").set_normal_force_bounds(0.0, 20.0)
     sol = ctrl.step(q, np.zeros(robot.nv))
     assert sol.ok

@@ -3,7 +3,7 @@ MuJoCo on a compliant floor built with the soft-ground design rule.
 
 Everything asserted on the robot's behaviour is measured on the simulator (MuJoCo's CoM, base
 pose, foot sites, contact forces and the contact rows' actual stiffness), not on the
-controller's own output. About 10 s in total.
+controller's own output. About 15 s in total.
 """
 
 import numpy as np
@@ -144,50 +144,48 @@ def test_compliant_controller_tracks_a_mild_sway_like_the_rigid_one():
 
 
 def test_compliant_crawl_on_soft_ground():
-    r = run_soft_walk(ContactModel("compliant", K, D), Terrain.soft(K, D), distance=0.3)
+    """0.3 m crawl; the walk's load / unload ramps bound the force planned for t + T: the bound set
+    at each tick of a ramp is the planner's load T = 20 ms later."""
+    bounds = []  # (tick, foot index, bound set by set_reference / f_nominal)
+
+    def record(tick, wc, sol):
+        for j, f in enumerate(FEET):
+            if f in wc._fmax_target:
+                bounds.append((tick, j, wc._fmax_target[f] / wc.f_nominal))
+
+    r = run_soft_walk(ContactModel("compliant", K, D), Terrain.soft(K, D), distance=0.3, callback=record)
     s = r.summary
     assert not s["fell"] and s["qp_failures"] == 0
     assert s["distance"] >= 0.28
     assert s["com_err_3d_rms"] < 1e-3  # rigid controller: 0.28 mm
     assert s["foot_slip_max"] < 0.01  # foot site, includes the sphere's rolling (rigid: 6.8 mm)
+    load = r.logs["load"]  # the planner's load factors, one row per tick
+    checked = 0
+    for tick, j, bound in bounds:
+        ahead = tick + 20
+        in_ramp = 0.0 < load[tick, j] < 1.0
+        if in_ramp and ahead < len(load) and 0.0 < load[ahead, j] < 1.0:  # same ramp 20 ms later
+            assert bound == pytest.approx(load[ahead, j], abs=0.02), (tick, FEET[j])
+            checked += 1
+    assert checked > 100
 
 
 def test_load_task_loads_a_touched_down_compliant_foot_to_its_share():
     """With the load task a touched-down foot carries its share (in MuJoCo) when its load ramp
     ends, not the 50-160 N the penetration reached without it, and the swing error falls."""
     cm = ContactModel("compliant", K, D, load_task_weight=1e-3)
-    r = run_soft_walk(cm, Terrain.soft(K, D), distance=0.3)
+    mass = []
+    r = run_soft_walk(cm, Terrain.soft(K, D), distance=0.3,
+                      callback=lambda tick, wc, sol: mass.append(wc.mass) if not mass else None)
     assert not r.summary["fell"] and r.summary["qp_failures"] == 0
     assert r.summary["swing_err_max"] < 0.006  # 11 mm without the task, rigid 10 mm
-    L = r.logs
-    share = 86.8 * 9.81 / 4
-    load, fz = L["load"], L["forces"][:, :, 2]
+    share = mass[0] * 9.81 / 4
+    load, fz = r.logs["load"], r.logs["forces"][:, :, 2]
     ends = [(i, j) for j in range(4) for i in range(1, len(load))
-            if load[i, j] >= 1.0 and 0.0 < load[i - 1, j] < 1.0 and L["swing_foot"][i - 1] < 0
-            and load[max(0, i - 90), j] < 0.5]  # a load ramp (not the end of an unload)
+            if load[i, j] >= 1.0 and 0.0 < load[i - 1, j] < 1.0]  # a load ramp ends
     assert len(ends) >= 4
     for i, j in ends:
-        assert fz[i, j] == pytest.approx(share, rel=0.1), (L["t"][i], FEET[j])
-
-
-def test_compliant_ramps_bound_the_force_planned_for_t_plus_T():
-    """A compliant contact's QP force is the one at t + T: the walk's load / unload ramp is read
-    T ahead (the unloading foot then carries nothing at lift-off)."""
-    from types import SimpleNamespace
-
-    from wbid.gait.trajectories import smooth_ramp
-
-    wc = SoftWalkController("hyq", contact_model=ContactModel("compliant", K, D, horizon=0.02))
-    f = "lf_foot"
-    for kind in ("unload", "load"):
-        phase = SimpleNamespace(kind=kind, foot=f, t0=1.0, t1=1.1)
-        phase.duration = 0.1
-        for tau in (0.0, 0.03, 0.085, 0.1):
-            s = smooth_ramp(tau, 0.1)
-            ref = SimpleNamespace(t=1.0 + tau, phase=phase, load={f: s if kind == "load" else 1 - s})
-            ahead = smooth_ramp(tau + 0.02, 0.1)
-            assert wc._load_ahead(ref, f) == pytest.approx(ahead if kind == "load" else 1 - ahead)
-            assert wc._load_ahead(ref, "rh_foot") == 1.0  # not the stepping foot
+        assert fz[i, j] == pytest.approx(share, rel=0.1), (r.logs["t"][i], FEET[j])
 
 
 def test_cli_options():

@@ -134,6 +134,7 @@ class ContactSet {
   int size() const { return static_cast<int>(contacts_.size()); }
   const Contact& operator[](int i) const { return *contacts_[i]; }
   Contact& operator[](int i) { return *contacts_[i]; }
+  const std::shared_ptr<Contact>& pointer(int i) const { return contacts_[i]; }
   std::shared_ptr<Contact> get(const std::string& name) const;
   int offset(int i) const { return offsets_[i]; }
   /// Total force variables and motion rows.

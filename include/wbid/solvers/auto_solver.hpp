@@ -9,7 +9,8 @@ namespace wbid {
 /// unconstrained optimum first, one Cholesky factorisation for a robot whose limits and cones are
 /// all slack — and Goldfarb–Idnani (eiquadprog) as a second opinion when DAQP fails.
 /// Measured (callgrind, per step): cheaper than choosing eiquadprog for the QPs whose last
-/// solution had no active inequality, by 8k instructions on HyQ standing and 20k on Talos.
+/// solution had no active inequality, by 8k instructions on HyQ standing (130k → 122k) and 21k
+/// on Talos (519k → 498k).
 /// Both backends are set up on the first solve of a shape, so a later fallback allocates nothing.
 class AutoSolver : public QpSolver {
  public:

@@ -382,7 +382,7 @@ class SoftWalkController(WalkController):
         super().set_reference(ref, com_offset)
         if self.compliant:  # the ramps bound the force planned for t + T
             for f in self.feet:
-                if self.ctrl.has_contact(f) and f == getattr(ref.phase, "foot", None):
+                if self.ctrl.has_contact(f):
                     self.contacts[f].set_normal_force_bounds(0.0, self._load_ahead(ref, f) * self.f_nominal)
         self._fmax_target = {f: self.contacts[f].max_normal_force for f in self.feet
                              if self.ctrl.has_contact(f)}
@@ -392,7 +392,7 @@ class SoftWalkController(WalkController):
     def _load_ahead(self, ref, foot: str) -> float:
         """The load factor of ``foot`` at t + T (T its contact's horizon): a compliant contact's
         QP force is the one the terrain delivers T later, so that is the force the walk's
-        load / unload ramp bounds (at lift-off the foot then carries nothing)."""
+        load / unload ramp bounds (the ramp then asks for no force at lift-off)."""
         from ..gait.trajectories import smooth_ramp
 
         ph = ref.phase
@@ -409,10 +409,8 @@ class SoftWalkController(WalkController):
         unloading = ref.phase is not None and ref.phase.kind == "unload"
         for f in self.feet:
             name = f"load_{f}"
-            load = float(ref.load.get(f, 1.0))
-            ramping = self.ctrl.has_contact(f) and 0.0 < load < 1.0
-            load = self._load_ahead(ref, f)
-            if ramping:
+            load_now = float(ref.load.get(f, 1.0))
+            if self.ctrl.has_contact(f) and 0.0 < load_now < 1.0:
                 task = self._load_tasks.get(f)
                 if task is None:
                     task = self._load_tasks[f] = wbid.ContactForceTask(
@@ -422,7 +420,7 @@ class SoftWalkController(WalkController):
                     # unloading: from the force the foot carries; loading: up to its share
                     self._ramp_from[f] = (float(self.ctrl.contact_force(f)[2]) if unloading
                                           and self.ctrl.solution.ok else share)
-                task.set_reference(np.array([0.0, 0.0, load * self._ramp_from[f]]))
+                task.set_reference(np.array([0.0, 0.0, self._load_ahead(ref, f) * self._ramp_from[f]]))
             elif self.ctrl.has_task(name):
                 self.ctrl.remove_task(name)
 
