@@ -223,6 +223,21 @@ WALK_KEYS = [("distance", "distance m", 1, ".3f"), ("com_err_3d_rms", "CoM RMS m
              ("qp_failures", "QP fail", 1, "d"), ("fell", "fell", None, "")]
 
 
+# A crawl whose CoM shifts are fast enough for the terrain to matter (peak CoM acceleration
+# ≈ 7 m/s², as in the fast sways); the default crawl shifts in 0.6 s.
+DYNAMIC_CRAWL = {"com_shift_duration": 0.2, "swing_duration": 0.25}
+
+
+def walk(rows, terrain_name, label, cm, terrain, distance, **kw):
+    """One crawl (position_task "auto"): its row appended to ``rows``, its CoM error printed."""
+    t0 = time.perf_counter()
+    r = run_soft_walk(cm, terrain, distance=distance, **kw)
+    rows.append({"terrain": terrain_name, "label": label, **r.summary})
+    print(f"  walk {terrain_name:28s} {label:32s} CoM RMS {1e3 * r.summary['com_err_3d_rms']:.2f} mm  "
+          f"({time.perf_counter() - t0:.1f} s)", flush=True)
+    return r
+
+
 def part_walk(out, distance, patch_distance, report):
     results, rows = {}, []
     terrain = Terrain.soft(K, D)
@@ -230,27 +245,30 @@ def part_walk(out, distance, patch_distance, report):
                       (ONE_TICK, compliant(horizon=DT, sync="blend")),
                       ("compliant T=1 ms open", compliant(horizon=DT, sync="open", ground_height=None)),
                       (DEFAULT, compliant())):
-        t0 = time.perf_counter()
-        r = run_soft_walk(cm, terrain, distance=distance)  # position_task "auto"
-        results[label] = r
-        rows.append({"terrain": "soft 10 kN/m", "label": label, **r.summary})
-        print(f"  walk {label:28s} CoM RMS {1e3 * r.summary['com_err_3d_rms']:.2f} mm  "
-              f"({time.perf_counter() - t0:.1f} s)", flush=True)
+        results[label] = walk(rows, "soft 10 kN/m", label, cm, terrain, distance)
     p = plots.plot_walk_comparison(results, out / "walk_soft.png",
                                    title=f"crawl {distance:g} m on K = {K:.0f} N/m, D = {D:.0f} N s/m")
     print(f"  figure {p}")
+    # softer ground; the posture task on the compliant stance legs (ContactModel.stance_posture)
+    k5, d5 = 5e3, 100.0
+    for label, cm in (("rigid", ContactModel("rigid")), (DEFAULT, compliant(k5, d5)),
+                      (DEFAULT + ", stance posture", compliant(k5, d5, stance_posture=True))):
+        walk(rows, "soft 5 kN/m, D 100", label, cm, Terrain.soft(k5, d5), distance)
+    # the dynamic crawl: on the rigid floor, then on the soft ground
+    walk(rows, "rigid floor, dynamic crawl", "rigid", ContactModel("rigid"), Terrain.rigid(), distance,
+         gait_overrides=DYNAMIC_CRAWL)
+    for label, cm in (("rigid", ContactModel("rigid")), (DEFAULT, compliant())):
+        walk(rows, "soft 10 kN/m, dynamic crawl", label, cm, terrain, distance, gait_overrides=DYNAMIC_CRAWL)
     # walking from the rigid floor onto a soft patch, estimator feeding the compliant contacts
     x0 = 0.45
     prior = EstimatorParams()
+    walk(rows, f"rigid → soft patch (x > {x0} m)", "rigid", ContactModel("rigid"),
+         Terrain.front_soft(K, D, x0=x0), patch_distance)
     for horizon in (DT, HORIZON):  # the estimator table and figure: the last (default) one
         est = TerrainEstimator(FEET, prior)
-        t0 = time.perf_counter()
-        r = run_soft_walk(compliant(prior.k0, prior.d0, horizon, sync="blend"), Terrain.front_soft(K, D, x0=x0),
-                          distance=patch_distance, estimator=est)
-        rows.append({"terrain": f"rigid → soft patch (x > {x0} m)",
-                     "label": f"compliant {t_label(horizon)} + estimator", **r.summary})
-        print(f"  walk onto patch, {t_label(horizon)}: CoM RMS {1e3 * r.summary['com_err_3d_rms']:.2f} mm "
-              f"({time.perf_counter() - t0:.1f} s)", flush=True)
+        r = walk(rows, f"rigid → soft patch (x > {x0} m)", f"compliant {t_label(horizon)} + estimator",
+                 compliant(prior.k0, prior.d0, horizon, sync="blend"), Terrain.front_soft(K, D, x0=x0),
+                 patch_distance, estimator=est)
     p = plots.plot_walk_estimation(r, out / "estimator_walk.png", x0,
                                    title=f"walking {patch_distance:g} m from the rigid floor onto a 10 kN/m patch")
     print(f"  figure {p}")

@@ -3,7 +3,7 @@ MuJoCo on a compliant floor built with the soft-ground design rule.
 
 Everything asserted on the robot's behaviour is measured on the simulator (MuJoCo's CoM, base
 pose, foot sites, contact forces and the contact rows' actual stiffness), not on the
-controller's own output. About 15 s in total.
+controller's own output. About 25 s in total.
 """
 
 import numpy as np
@@ -170,15 +170,34 @@ def test_compliant_crawl_on_soft_ground():
     assert checked > 100
 
 
+def test_compliant_crawl_on_softer_ground_sways_less_than_rigid():
+    """5 kN/m: with the posture task off the compliant stance legs (the default) the compliant
+    controller crawls like the rigid one and its base rolls less (0.3 m: 0.34 vs 0.32 mm CoM RMS,
+    roll 0.055 vs 0.090° p-p); with the posture task kept there (0.92 mm, 773 ticks of lost
+    stance contact) the apex foot of a three-foot stance unloads."""
+    K5, D5 = 5e3, 100.0
+    runs = {label: run_soft_walk(cm, Terrain.soft(K5, D5), distance=0.3).summary
+            for label, cm in (("rigid", ContactModel("rigid")),
+                              ("compliant", ContactModel("compliant", K5, D5)))}
+    rigid, comp = runs["rigid"], runs["compliant"]
+    assert not comp["fell"] and comp["qp_failures"] == 0 and comp["stance_contact_lost_ticks"] == 0
+    assert comp["com_err_3d_rms"] < 0.5e-3
+    assert comp["com_err_3d_rms"] < rigid["com_err_3d_rms"] + 0.1e-3
+    assert comp["base_roll_ptp"] < 0.8 * rigid["base_roll_ptp"]
+    assert comp["base_pitch_ptp"] < rigid["base_pitch_ptp"] * 1.05
+    assert comp["foot_slip_max"] < rigid["foot_slip_max"]
+
+
 def test_load_task_loads_a_touched_down_compliant_foot_to_its_share():
     """With the load task a touched-down foot carries its share (in MuJoCo) when its load ramp
-    ends, not the 50-160 N the penetration reached without it, and the swing error falls."""
+    ends (without it, whatever the penetration reached: 50-160 N with the stance posture task),
+    and the swing error falls."""
     cm = ContactModel("compliant", K, D, load_task_weight=1e-3)
     mass = []
     r = run_soft_walk(cm, Terrain.soft(K, D), distance=0.3,
                       callback=lambda tick, wc, sol: mass.append(wc.mass) if not mass else None)
     assert not r.summary["fell"] and r.summary["qp_failures"] == 0
-    assert r.summary["swing_err_max"] < 0.006  # 11 mm without the task, rigid 10 mm
+    assert r.summary["swing_err_max"] < 0.006  # 10.6 mm without the task (0.5 m), rigid 10.3 mm
     share = mass[0] * 9.81 / 4
     load, fz = r.logs["load"], r.logs["forces"][:, :, 2]
     ends = [(i, j) for j in range(4) for i in range(1, len(load))

@@ -90,9 +90,18 @@ class ContactModel:
             free variable that the QP takes to the ramp's bound; a compliant one's follows the
             penetration, which the QP otherwise changes only as far as the other tasks ask (a
             touched-down foot takes its share late and its friction cone binds on a small normal
-            force). 0 (default): the bound only. Measured (0.5 m crawl, weight 1e-3): on 10 kN/m
-            the swing error falls 11.0 → 2.8 mm and the slip 5.9 → 4.7 mm, the CoM error rises
-            0.38 → 0.40 mm; on 5 kN/m the CoM error rises 1.04 → 1.53 mm.
+            force). 0 (default): the bound only. Measured (0.5 m crawl, weight 1e-3): the swing
+            error falls 10.6 → 2.7 mm on 10 kN/m and 20.7 → 8.0 mm on 5 kN/m, the CoM error rises
+            0.32 → 0.35 and 0.35 → 0.38 mm.
+        stance_posture: keep the posture task on the joints of the legs in compliant stance while
+            walking (:meth:`SoftWalkController.set_reference`). Off by default: a 3-DoF leg on a
+            rigid point contact has no redundancy, the contact fixes its accelerations, but on a
+            compliant one the foot's normal motion (the penetration) is free, and the posture
+            task then prices the leg accelerations that change the contact force — on 5 kN/m
+            the QP let the apex foot of a three-foot stance unload rather than pay them. Measured
+            (0.5 m crawl): 1.04 → 0.35 mm CoM RMS on 5 kN/m without it (rigid 0.35), 0.38 →
+            0.32 mm on 10 kN/m (rigid 0.30). Standing (no walk reference) keeps the posture task
+            on every leg: masked there, the fast lateral sway degraded 9.19 → 38.4 mm.
         horizon: preview horizon T (s) of the compliant force law (``CompliantContact.horizon``,
             module doc); None (or T < dt) = the control period, the exact one-tick model. A longer
             T lets the QP choose the force the terrain will deliver T later (the legs move to
@@ -109,6 +118,7 @@ class ContactModel:
     relax_accel: float = 50.0
     horizon: Optional[float] = 0.02
     load_task_weight: float = 0.0
+    stance_posture: bool = False
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -388,6 +398,23 @@ class SoftWalkController(WalkController):
                              if self.ctrl.has_contact(f)}
         if self.compliant and self.contact_model.load_task_weight > 0:
             self._update_load_tasks(ref)
+        if self.compliant and not self.contact_model.stance_posture:
+            self._mask_stance_posture()
+
+    def _mask_stance_posture(self) -> None:
+        """Posture task off on the joints of the legs in compliant stance (ContactModel)."""
+        if not hasattr(self, "_leg_joints"):  # the actuated joints moving each foot
+            st, na = self.ctrl.state, self.robot.na
+            self._leg_joints = {f: np.nonzero(np.abs(np.asarray(st.frame_jacobian(self.foot_ids[f]))[:, 6:])
+                                              .sum(axis=0) > 0)[0] for f in self.feet}
+            self._posture_mask = np.ones(na)
+        mask = np.ones(self.robot.na)
+        for f in self.feet:
+            if self.ctrl.has_contact(f):
+                mask[self._leg_joints[f]] = 0.0
+        if not np.array_equal(mask, self._posture_mask):
+            self.posture_task.mask = mask
+            self._posture_mask = mask
 
     def _load_ahead(self, ref, foot: str) -> float:
         """The load factor of ``foot`` at t + T (T its contact's horizon): a compliant contact's
