@@ -403,18 +403,15 @@ class SoftWalkController(WalkController):
 
     def _mask_stance_posture(self) -> None:
         """Posture task off on the joints of the legs in compliant stance (ContactModel)."""
-        if not hasattr(self, "_leg_joints"):  # the actuated joints moving each foot
-            st, na = self.ctrl.state, self.robot.na
-            self._leg_joints = {f: np.nonzero(np.abs(np.asarray(st.frame_jacobian(self.foot_ids[f]))[:, 6:])
-                                              .sum(axis=0) > 0)[0] for f in self.feet}
-            self._posture_mask = np.ones(na)
+        if not hasattr(self, "_leg_joints"):  # the actuated joints that move each foot
+            J = {f: np.asarray(self.ctrl.state.frame_jacobian(self.foot_ids[f]))[:, 6:] for f in self.feet}
+            self._leg_joints = {f: np.nonzero(np.abs(J[f]).sum(axis=0) > 0)[0] for f in self.feet}
         mask = np.ones(self.robot.na)
         for f in self.feet:
             if self.ctrl.has_contact(f):
                 mask[self._leg_joints[f]] = 0.0
-        if not np.array_equal(mask, self._posture_mask):
+        if not np.array_equal(mask, np.asarray(self.posture_task.mask)):
             self.posture_task.mask = mask
-            self._posture_mask = mask
 
     def _load_ahead(self, ref, foot: str) -> float:
         """The load factor of ``foot`` at t + T (T its contact's horizon): a compliant contact's
