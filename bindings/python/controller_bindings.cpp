@@ -122,7 +122,7 @@ void bind_controller(nb::module_& m) {
            "qp"_a);
   m.def("make_solver", &make_solver, "name"_a, "A QP backend by name: 'eiquadprog', 'proxqp', 'daqp' or 'auto'.");
   m.def("available_solvers", &available_solvers);
-  m.def("default_solver", &default_solver, "The default QP backend: 'auto' (eiquadprog or DAQP per solve) where DAQP was built, else 'eiquadprog'.");
+  m.def("default_solver", &default_solver, "The default QP backend: 'auto' (DAQP, eiquadprog as a fallback) where DAQP was built, else 'eiquadprog'.");
 
   nb::class_<Controller>(
       m, "Controller",

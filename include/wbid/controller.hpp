@@ -18,7 +18,7 @@ namespace wbid {
 
 struct ControllerSettings {
   FormulationType formulation = FormulationType::Reduced;
-  /// A backend of available_solvers(); default "auto" (eiquadprog or DAQP per solve, AutoSolver).
+  /// A backend of available_solvers(); default "auto" (DAQP, eiquadprog as a fallback: AutoSolver).
   std::string solver = default_solver();
   /// Weight of ‖q̈‖² (0 disables; needs tasks on every direction then).
   double acceleration_regularization = 1e-6;

@@ -60,6 +60,38 @@ RobotModel load(const std::string& urdf, const std::string& srdf) {
   return robot;
 }
 
+/// A controller with a CoM task (weight 1) and a posture task (weight 1e-2) held at the
+/// reference configuration `ref`, its state updated there (q0, zero velocity).
+struct CoMPostureController {
+  CoMPostureController(const RobotModel& robot, const std::string& solver, double kp, double kd,
+                       const std::string& ref)
+      : controller(robot, settings(solver)),
+        com(std::make_shared<CoMTask>("com", 1.0)),
+        posture(std::make_shared<PostureTask>(robot, "posture", 1e-2)),
+        q0(robot.reference_configuration(ref)),
+        q(q0),
+        v(VectorXd::Zero(robot.nv())) {
+    com->set_kp(kp);
+    com->set_kd(kd);
+    controller.add_task(com);
+    controller.add_task(posture);
+    posture->set_reference_from_configuration(q0);
+    controller.update(q, v);
+    c0 = controller.state().com();
+  }
+  static ControllerSettings settings(const std::string& solver) {
+    ControllerSettings s;
+    s.solver = solver;
+    return s;
+  }
+  Controller controller;
+  std::shared_ptr<CoMTask> com;
+  std::shared_ptr<PostureTask> posture;
+  const VectorXd q0;
+  VectorXd q, v;
+  Vector3d c0;
+};
+
 /// Torque limits at 0.8 of the largest torque of the controller's last solution (they bind) and
 /// back to the efforts; the vectors are made here, outside the counted steps.
 struct BindingLimits {
@@ -96,17 +128,13 @@ class Allocations : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
   RobotModel robot = load("/hyq_description/robots/hyq_no_sensors.urdf", "/hyq_description/srdf/hyq.srdf");
-  ControllerSettings settings;
-  settings.solver = GetParam();
-  Controller controller(robot, settings);
-  auto com = std::make_shared<CoMTask>("com", 1.0);
-  com->set_kp(100.0);
-  com->set_kd(20.0);
-  auto posture = std::make_shared<PostureTask>(robot, "posture", 1e-2);
-  auto trunk = std::make_shared<FrameTask>(robot, "trunk", "trunk", 0.5, FrameTaskType::Orientation);
-  controller.add_task(com);
-  controller.add_task(posture);
-  controller.add_task(trunk);
+  CoMPostureController setup(robot, GetParam(), 100.0, 20.0, "standing");
+  Controller& controller = setup.controller;
+  CoMTask& com = *setup.com;
+  const VectorXd& q0 = setup.q0;
+  VectorXd &q = setup.q, &v = setup.v;
+  const Vector3d& c0 = setup.c0;
+  controller.add_task(std::make_shared<FrameTask>(robot, "trunk", "trunk", 0.5, FrameTaskType::Orientation));
   std::vector<std::shared_ptr<Contact>> contacts;
   std::vector<std::shared_ptr<FrameTask>> swings;
   for (const char* foot : kFeet) {
@@ -115,15 +143,10 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
     swings.push_back(std::make_shared<FrameTask>(robot, foot, std::string("swing:") + foot, 1.0,
                                                  FrameTaskType::Position));
   }
-  const VectorXd q0 = robot.reference_configuration("standing");
-  posture->set_reference_from_configuration(q0);
-  VectorXd q = q0, v = VectorXd::Zero(robot.nv());
-  controller.update(q, v);
-  const Vector3d c0 = controller.state().com();
 
   auto tick = [&](int k) {
     q.tail(12) = q0.tail(12) + 1e-3 * std::sin(0.01 * k) * VectorXd::Ones(12);
-    com->set_reference(c0 + Vector3d(0, 0.02 * std::sin(0.003 * k), 0));
+    com.set_reference(c0 + Vector3d(0, 0.02 * std::sin(0.003 * k), 0));
     const Solution& sol = controller.step(q, v);
     ASSERT_TRUE(sol.ok()) << sol.message;
   };
@@ -156,24 +179,15 @@ TEST_P(Allocations, TalosStandingAllocatesNothing) {
   // Soles (6-row legs), upper-body accelerations eliminated by the Schur reduction, limits that
   // start and stop binding.
   RobotModel robot = load("/talos_data/robots/talos_reduced.urdf", "/talos_data/srdf/talos.srdf");
-  ControllerSettings settings;
-  settings.solver = GetParam();
-  Controller controller(robot, settings);
-  auto com = std::make_shared<CoMTask>("com", 1.0);
-  com->set_kp(50.0);
-  com->set_kd(14.0);
-  auto posture = std::make_shared<PostureTask>(robot, "posture", 1e-2);
-  controller.add_task(com);
-  controller.add_task(posture);
+  CoMPostureController setup(robot, GetParam(), 50.0, 14.0, "half_sitting");
+  Controller& controller = setup.controller;
+  CoMTask& com = *setup.com;
+  const VectorXd &q = setup.q, &v = setup.v;
+  const Vector3d& c0 = setup.c0;
   for (const char* sole : {"left_sole_link", "right_sole_link"})
     controller.add_contact(std::make_shared<SurfaceContact>(robot, sole, 0.2, 0.1));
-  const VectorXd q0 = robot.reference_configuration("half_sitting");
-  posture->set_reference_from_configuration(q0);
-  VectorXd q = q0, v = VectorXd::Zero(robot.nv());
-  controller.update(q, v);
-  const Vector3d c0 = controller.state().com();
   auto tick = [&](int k) {
-    com->set_reference(c0 + Vector3d(0, 0.02 * std::sin(0.01 * k), 0));
+    com.set_reference(c0 + Vector3d(0, 0.02 * std::sin(0.01 * k), 0));
     const Solution& sol = controller.step(q, v);
     ASSERT_TRUE(sol.ok()) << sol.message;
   };

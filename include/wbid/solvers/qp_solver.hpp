@@ -18,10 +18,10 @@ class QpSolver {
 
 /// "eiquadprog" (Goldfarb–Idnani dual active set, allocation-free after sizing), "proxqp"
 /// (ProxSuite's dense proximal ALM, warm-started), "daqp" (dual active set, warm-started) or
-/// "auto" (eiquadprog or DAQP per solve).
+/// "auto" (DAQP, eiquadprog as a second opinion when it fails).
 std::unique_ptr<QpSolver> make_solver(const std::string& name);
 std::vector<std::string> available_solvers();
-/// The default backend: "auto" (eiquadprog or DAQP per solve, see AutoSolver) where DAQP was
+/// The default backend: "auto" (DAQP with eiquadprog as a fallback, see AutoSolver) where DAQP was
 /// built, else "eiquadprog".
 std::string default_solver();
 
