@@ -34,6 +34,7 @@ add_library(wbid SHARED
   src/tasks/frame_task.cpp
   src/tasks/com_task.cpp
   src/tasks/regularization_tasks.cpp
+  src/tasks/friction_margin.cpp
   src/contacts/contact.cpp
   src/contacts/compliant_contact.cpp
   src/contacts/friction_cone.cpp
@@ -46,6 +47,7 @@ add_library(wbid SHARED
   src/solvers/eiquadprog_solver.cpp
   src/solvers/daqp_solver.cpp
   src/solvers/auto_solver.cpp
+  src/relaxation.cpp
   src/controller.cpp
 )
 add_library(wbid::wbid ALIAS wbid)

@@ -19,6 +19,8 @@ struct Controller::Workspace {
   std::vector<std::shared_ptr<const Contact>> contacts;
   int nf = -1, contact_rows = -1;
   unsigned constraints_mask = 0;
+  bool relaxed = false;  // serves the relaxed problem (no elimination)
+  Relaxation relaxation;
   Formulation formulation;
   std::unique_ptr<QpSolver> solver;
   QpProblem qp;
@@ -50,6 +52,27 @@ double max_abs(const V& x) {
   return x.size() ? x.cwiseAbs().maxCoeff() : 0.0;
 }
 constexpr double kMaxQpEntry = 1e15;
+/// "" when A y = b and l <= C x <= u hold to 1e-6 (relative to b and x), else what is violated.
+std::string check_solution(const MatrixXd& A, const VectorXd& b, const VectorXd& y, const QpProblem& qp,
+                           const VectorXd& x, VectorXd& eq_residual, VectorXd& in_values) {
+  eq_residual.resize(b.size());
+  in_values.resize(qp.n_in());
+  eq_residual.noalias() = A * y;
+  eq_residual -= b;
+  in_values.noalias() = qp.C * x;
+  const double eq_err = b.size() ? eq_residual.cwiseAbs().maxCoeff() : 0.0;
+  const double in_err =
+      qp.n_in() ? std::max((qp.l - in_values).maxCoeff(), (in_values - qp.u).maxCoeff()) : 0.0;
+  // Relative to the problem's and the solution's magnitudes (rounding grows with them).
+  const double scale = 1.0 + std::max(b.size() ? b.cwiseAbs().maxCoeff() : 0.0, max_abs(x));
+  if (eq_err > 1e-6 * scale || in_err > 1e-6 * scale)
+    return "QP solution violates its constraints (equality " + std::to_string(eq_err) + ", inequality " +
+           std::to_string(in_err) + ")";
+  return "";
+}
+
+// The regularisation tasks (acceleration, force, friction margin) stay last in tasks_.
+constexpr int kRegularizationTasks = 3;
 }  // namespace
 
 const char* to_string(SolveStatus status) {
@@ -58,6 +81,8 @@ const char* to_string(SolveStatus status) {
     case SolveStatus::Infeasible: return "infeasible";
     case SolveStatus::MaxIterations: return "max_iterations";
     case SolveStatus::NumericalError: return "numerical_error";
+    case SolveStatus::Relaxed: return "relaxed";
+    case SolveStatus::Damping: return "damping";
     default: return "not_solved";
   }
 }
@@ -70,14 +95,20 @@ Controller::Controller(const RobotModel& robot, const ControllerSettings& settin
       joint_limits_(std::make_shared<JointLimits>(robot_, settings.joint_limits)),
       force_regularization_(std::make_shared<ForceRegularization>("force_regularization",
                                                                   settings.force_regularization)),
+      friction_margin_(std::make_shared<FrictionMarginTask>("friction_margin", settings.friction_margin)),
       acceleration_regularization_(std::make_shared<AccelerationRegularization>(
           robot_.nv(), "acceleration_regularization", settings.acceleration_regularization)),
       workspaces_() {
   make_solver(settings.solver);  // throws for an unknown name
+  const RelaxationSettings& r = settings.relaxation;
+  for (double x : {r.constraint_weight, r.contact_weight, r.damping})
+    if (!std::isfinite(x) || x < 0)
+      throw std::invalid_argument("wbid: relaxation weights and damping must be finite and >= 0 (got " +
+                                  std::to_string(x) + ")");
   force_regularization_->set_weighting(settings.force_weighting);
   torque_limits_->set_enabled(settings.torque_limits);
   constraints_ = {torque_limits_, joint_limits_};
-  tasks_ = {acceleration_regularization_, force_regularization_};
+  tasks_ = {acceleration_regularization_, force_regularization_, friction_margin_};
   no_solution_.qdd.setZero(robot_.nv());
   no_solution_.tau.setZero(robot_.na());
 }
@@ -109,7 +140,7 @@ int Controller::contact_inequality_rows() const {
   return rows;
 }
 
-Controller::Workspace* Controller::find_workspace(unsigned mask) {
+Controller::Workspace* Controller::find_workspace(unsigned mask, bool relaxed) {
   const int contact_rows = contact_inequality_rows();
   auto same_contacts = [&](const Workspace& ws) {
     if (static_cast<int>(ws.contacts.size()) != contacts_.size() || ws.nf != contacts_.nf()) return false;
@@ -118,19 +149,22 @@ Controller::Workspace* Controller::find_workspace(unsigned mask) {
     return true;
   };
   for (auto& ws : workspaces_)
-    if (same_contacts(*ws) && ws->contact_rows == contact_rows && ws->constraints_mask == mask) return ws.get();
+    if (same_contacts(*ws) && ws->contact_rows == contact_rows && ws->constraints_mask == mask &&
+        ws->relaxed == relaxed)
+      return ws.get();
   return nullptr;
 }
 
-Controller::Workspace& Controller::workspace(unsigned mask) {
-  if (Workspace* ws = find_workspace(mask)) return *ws;
+Controller::Workspace& Controller::workspace(unsigned mask, bool relaxed) {
+  if (Workspace* ws = find_workspace(mask, relaxed)) return *ws;
   workspaces_.push_back(std::make_unique<Workspace>(settings_.formulation, settings_.solver));
   Workspace& ws = *workspaces_.back();
   for (int i = 0; i < contacts_.size(); ++i) ws.contacts.push_back(contacts_.pointer(i));
   ws.nf = contacts_.nf();
   ws.contact_rows = contact_inequality_rows();
   ws.constraints_mask = mask;
-  ws.eliminate = settings_.eliminate_contacts && settings_.formulation == FormulationType::Reduced &&
+  ws.relaxed = relaxed;
+  ws.eliminate = !relaxed && settings_.eliminate_contacts && settings_.formulation == FormulationType::Reduced &&
                  ws.elimination.setup(robot_, contacts_);
   return ws;
 }
@@ -156,7 +190,7 @@ void Controller::add_task(std::shared_ptr<Task> task) {
                                   std::to_string(force->force_dim()) + " rows but contact '" + force->contact() +
                                   "' has a net force of size " + std::to_string(contacts_[i].net_force_dim()));
   }
-  tasks_.insert(tasks_.end() - 2, std::move(task));  // the two regularisation tasks stay last
+  tasks_.insert(tasks_.end() - kRegularizationTasks, std::move(task));  // regularisation stays last
 }
 
 std::string Controller::contact_names_hint() const {
@@ -172,7 +206,7 @@ std::string Controller::task_names_hint() const {
 }
 
 void Controller::remove_task(const std::string& name) {
-  for (auto it = tasks_.begin(); it != tasks_.end() - 2; ++it)
+  for (auto it = tasks_.begin(); it != tasks_.end() - kRegularizationTasks; ++it)
     if ((*it)->name() == name) {
       tasks_.erase(it);
       return;
@@ -194,7 +228,7 @@ std::shared_ptr<Task> Controller::task(const std::string& name) const {
 
 std::vector<std::string> Controller::task_names() const {
   std::vector<std::string> names;
-  for (auto it = tasks_.begin(); it != tasks_.end() - 2; ++it) names.push_back((*it)->name());
+  for (auto it = tasks_.begin(); it != tasks_.end() - kRegularizationTasks; ++it) names.push_back((*it)->name());
   return names;
 }
 
@@ -293,12 +327,67 @@ Solution& Controller::solve_qp() {
       for (const auto& block : current_->formulation.inequality_blocks())
         if (block.constraint && active.segment(block.start, block.size).any()) limits_bind_ = true;
   }
+  if (!sol->ok() && !input_error_ && settings_.relaxation.enabled) {
+    before.build += sol->timings.build;
+    before.solve += sol->timings.solve;
+    sol = &solve_relaxed(mask, sol->message);
+    limits_bind_ = true;  // the next tick solves the whole problem at once
+  }
   sol->timings.build += before.build;
   sol->timings.solve += before.solve;
   sol->timings.update = update_time_;
-  if (sol->ok())
+  if (sol->ok() || sol->status == SolveStatus::Relaxed) {
     for (int i = 0; i < contacts_.size(); ++i) contacts_[i].advance(sol->qdd);
+    friction_margin_->remember(contacts_, sol->f);
+  }
   return *sol;
+}
+
+Solution& Controller::solve_relaxed(unsigned mask, const std::string& why) {
+  const auto t0 = Clock::now();
+  Workspace& ws = workspace(mask, true);
+  current_ = &ws;
+  solution_ = &ws.solution;
+  Solution& sol = ws.solution;
+  ws.formulation.build(state_, contacts_, tasks_, constraints_, ws.qp);
+  const int hard_eq = ws.qp.n_eq() - contacts_.motion_rows();
+  ws.relaxation.relax(ws.qp, hard_eq, ws.formulation.inequality_blocks(), torque_limits_.get(),
+                      settings_.relaxation);
+  const auto t1 = Clock::now();
+  ws.solver->solve(ws.relaxation.problem(), ws.result);
+  if (ws.result.status != QpStatus::Solved && std::string(ws.solver->name()) != "eiquadprog") {
+    // The relaxed QP is badly conditioned (large slack weights, lightly regularised forces):
+    // DAQP may stop at its iteration limit where the primal-dual eiquadprog converges.
+    if (!ws.fallback) ws.fallback = make_solver("eiquadprog");
+    ws.fallback->solve(ws.relaxation.problem(), ws.result);
+  }
+  sol.timings = {};
+  sol.timings.build = micros(t0, t1);
+  sol.timings.solve = micros(t1, Clock::now());
+  sol.iterations = ws.result.iterations;
+  sol.objective = ws.result.objective;
+  const QpProblem& relaxed = ws.relaxation.problem();
+  if (ws.result.status != QpStatus::Solved || !ws.result.y.allFinite())
+    return damp(ws, why + "; relaxed QP " + to_string(ws.result.status));
+  const std::string violation = check_solution(relaxed.A, relaxed.b, ws.result.y, relaxed, ws.result.y,
+                                               ws.eq_residual, ws.in_values);
+  if (!violation.empty()) return damp(ws, why + "; relaxed " + violation);
+  ws.z_result.y = ws.result.y.head(ws.relaxation.num_variables());
+  ws.formulation.recover(ws.z_result.y, state_, contacts_, sol.qdd, sol.tau, sol.f);
+  if (!sol.tau.allFinite()) return damp(ws, why + "; relaxed QP: non-finite torques");
+  sol.status = SolveStatus::Relaxed;
+  sol.message = "relaxed (" + why + "): contact accelerations off by up to " +
+                std::to_string(ws.relaxation.contact_residual(ws.result.y)) +
+                ", joint-limit and constraint rows by up to " + std::to_string(ws.relaxation.max_slack(ws.result.y));
+  return sol;
+}
+
+Solution& Controller::damp(Workspace& ws, const std::string& why) {
+  Solution& sol = fail(ws, SolveStatus::Damping, "damping mode (" + why + ")");
+  const auto qd = state_.v().tail(robot_.na());
+  sol.tau = (-settings_.relaxation.damping * qd).cwiseMax(torque_limits_->tau_min()).cwiseMin(torque_limits_->tau_max());
+  if (!sol.tau.allFinite()) sol.tau.setZero();
+  return sol;
 }
 
 bool Controller::satisfies_constraints(const Solution& sol) const {
@@ -321,6 +410,7 @@ Solution& Controller::solve_in(Workspace& ws, const std::vector<std::shared_ptr<
   sol.timings.build = micros(t0, t1);
   sol.iterations = 0;
   sol.objective = 0;
+  input_error_ = false;
   if (joint_limits_->enabled() && joint_limits_->conflicting_joint() >= 0) {
     const int j = joint_limits_->conflicting_joint();
     return fail(ws, SolveStatus::Infeasible,
@@ -329,6 +419,7 @@ Solution& Controller::solve_in(Workspace& ws, const std::vector<std::shared_ptr<
                     joint_limits_->bound_source(j, true) + " limit's upper bound");
   }
   // A NaN or an infinity anywhere makes the sum non-finite (a vectorised sum; allFinite is not).
+  input_error_ = true;
   if (!std::isfinite(qp.H.sum() + qp.g.sum() + qp.A.sum() + qp.b.sum() + qp.C.sum()))
     return fail(ws, SolveStatus::NumericalError, "the QP has non-finite entries (check task references)");
   // Entries beyond 1e15 (gains, weights or references of that size) leave the active-set
@@ -341,6 +432,7 @@ Solution& Controller::solve_in(Workspace& ws, const std::vector<std::shared_ptr<
     return fail(ws, SolveStatus::NumericalError,
                 "the QP is badly scaled (an entry of " + std::to_string(magnitude) +
                     "; check the gains, weights and references)");
+  input_error_ = false;
 
   QpResult& result = ws.result;
   if (in_z) {
@@ -371,23 +463,9 @@ Solution& Controller::solve_in(Workspace& ws, const std::vector<std::shared_ptr<
   }
   // A solver that claims success must satisfy the constraints.
   // (The equalities in y, whether the QP was in y or in z.)
-  const MatrixXd& A = ws.formulation.equality_matrix();
-  const VectorXd& b = ws.formulation.equality_vector();
-  VectorXd& eq_residual = ws.eq_residual;
-  VectorXd& in_values = ws.in_values;
-  eq_residual.resize(b.size());
-  in_values.resize(qp.n_in());
-  eq_residual.noalias() = A * result.y;
-  eq_residual -= b;
-  in_values.noalias() = qp.C * x;
-  const double eq_err = b.size() ? eq_residual.cwiseAbs().maxCoeff() : 0.0;
-  const double in_err =
-      qp.n_in() ? std::max((qp.l - in_values).maxCoeff(), (in_values - qp.u).maxCoeff()) : 0.0;
-  const double scale = 1.0 + (b.size() ? b.cwiseAbs().maxCoeff() : 0.0);
-  if (eq_err > 1e-6 * scale || in_err > 1e-6 * scale)
-    return fail(ws, SolveStatus::NumericalError,
-                "QP solution violates its constraints (equality " + std::to_string(eq_err) +
-                    ", inequality " + std::to_string(in_err) + ")");
+  const std::string violation = check_solution(ws.formulation.equality_matrix(), ws.formulation.equality_vector(),
+                                               result.y, qp, x, ws.eq_residual, ws.in_values);
+  if (!violation.empty()) return fail(ws, SolveStatus::NumericalError, violation);
   ws.formulation.recover(result.y, state_, contacts_, sol.qdd, sol.tau, sol.f);
   if (!sol.tau.allFinite()) return fail(ws, SolveStatus::NumericalError, "non-finite torques");
   sol.status = SolveStatus::Solved;

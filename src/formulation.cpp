@@ -149,6 +149,7 @@ void Formulation::add_cost(const LinearRows& rows, double weight, const RobotSta
     }
     return;
   }
+  if (is_force_cost(rows)) return add_force_cost(rows, weight, state, contacts, qp);
   // Dense rows: stacked, scaled by √(2w), for one reduction to z and one Gram in build.
   auto A = stack_.middleRows(stacked_, r);
   auto c = stack_offset_.segment(stacked_, r);
@@ -167,6 +168,29 @@ LinearRows& Formulation::rows_of(const Task* task) {
 bool Formulation::is_diagonal_cost(const LinearRows& rows) const {
   return rows.is_selection() &&
          !(rows.selection_block == LinearRows::Selection::Tau && type_ == FormulationType::Reduced);
+}
+
+bool Formulation::is_force_cost(const LinearRows& rows) const {
+  return !rows.is_selection() && rows.A_qdd.cols() == 0 && rows.A_tau.cols() == 0 && rows.A_f.cols() > 0;
+}
+
+void Formulation::add_force_cost(const LinearRows& rows, double weight, const RobotState& state,
+                                 const ContactSet& contacts, QpProblem& qp) {
+  // Rows on the forces only: every force is a variable of the QP (in z too, where f comes
+  // last), so w ‖A_f f − b‖² goes straight into the force block of H and g, skipping the
+  // reduction to z and the Gram over all the variables.
+  const int nf = contacts.nf();
+  if (nf == 0) return;
+  const int f0 = force_offset(type_, state.robot());
+  const int f0_qp = elim_ ? elim_->z_index(f0) : f0;
+  const auto& A = rows.A_f;
+  const double w = 2.0 * weight;
+  for (int j = 0; j < nf; ++j) {
+    const auto aj = A.col(j);
+    if (aj.isZero(0.0)) continue;
+    qp.g[f0_qp + j] -= w * aj.dot(rows.lower);
+    for (int i = j; i < nf; ++i) qp.H(f0_qp + i, f0_qp + j) += w * A.col(i).dot(aj);
+  }
 }
 
 void Formulation::add_stacked_costs(QpProblem& qp) {
@@ -256,7 +280,7 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
     tasks[i]->compute(state, contacts, rows);
     rows.check_shape(tasks[i]->name(), nv, na, nf);
     task_rows_[i] = &rows;
-    if (!is_diagonal_cost(*task_rows_[i])) dense += task_rows_[i]->rows();
+    if (!is_diagonal_cost(*task_rows_[i]) && !is_force_cost(*task_rows_[i])) dense += task_rows_[i]->rows();
   }
   const int n_basic = elim_ ? elim_->num_basic() : 0;
   reserve(stack_, dense, n);
@@ -268,7 +292,8 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
   }
   stacked_ = 0;
   for (size_t i = 0; i < tasks.size(); ++i)
-    if (task_rows_[i]) add_cost(*task_rows_[i], tasks[i]->weight(), state, contacts, qp);
+    if (task_rows_[i])
+      add_cost(*task_rows_[i], tasks[i]->weight() * task_rows_[i]->weight_scale, state, contacts, qp);
   if (dynamics_cost) {
     LinearRows& rows = dynamics_rows_;
     rows.resize(na, nv, na, nf);

@@ -8,6 +8,7 @@ namespace wbid {
 
 void LinearRows::resize(int rows, int nqdd, int ntau, int nf) {
   selection_block = Selection::None;
+  weight_scale = 1.0;
   A_qdd.setZero(rows, nqdd);
   A_tau.setZero(rows, ntau);
   A_f.setZero(rows, nf);

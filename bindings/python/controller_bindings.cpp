@@ -42,7 +42,21 @@ void bind_controller(nb::module_& m) {
       .value("Infeasible", SolveStatus::Infeasible)
       .value("MaxIterations", SolveStatus::MaxIterations)
       .value("NumericalError", SolveStatus::NumericalError)
-      .value("NotSolved", SolveStatus::NotSolved);
+      .value("NotSolved", SolveStatus::NotSolved)
+      .value("Relaxed", SolveStatus::Relaxed)
+      .value("Damping", SolveStatus::Damping);
+
+  nb::class_<RelaxationSettings>(
+      m, "RelaxationSettings",
+      "What is solved when the hard problem has no solution: joint-limit and user-constraint rows "
+      "get slacks (weight constraint_weight), then the contacts' accelerations (contact_weight) "
+      "give; dynamics, torque limits and friction cones stay hard. If even that fails: damping "
+      "mode, tau = -damping * qd within the torque limits.")
+      .def(nb::init<>())
+      .def_rw("enabled", &RelaxationSettings::enabled)
+      .def_rw("constraint_weight", &RelaxationSettings::constraint_weight)
+      .def_rw("contact_weight", &RelaxationSettings::contact_weight)
+      .def_rw("damping", &RelaxationSettings::damping);
 
   nb::class_<ControllerSettings>(m, "ControllerSettings")
       .def(nb::init<>())
@@ -51,6 +65,10 @@ void bind_controller(nb::module_& m) {
       .def_rw("acceleration_regularization", &ControllerSettings::acceleration_regularization)
       .def_rw("force_regularization", &ControllerSettings::force_regularization)
       .def_rw("force_weighting", &ControllerSettings::force_weighting)
+      .def_rw("friction_margin", &ControllerSettings::friction_margin,
+              "Weight of the friction-margin task (0: off): tangential forces shared in proportion "
+              "to the normal ones.")
+      .def_rw("relaxation", &ControllerSettings::relaxation)
       .def_rw("torque_limits", &ControllerSettings::torque_limits)
       .def_rw("joint_limits", &ControllerSettings::joint_limits)
       .def_rw("eliminate_contacts", &ControllerSettings::eliminate_contacts,
@@ -79,9 +97,12 @@ void bind_controller(nb::module_& m) {
       });
 
   // Arrays are returned as copies: a later step must not change what the caller kept.
-  nb::class_<Solution>(m, "Solution", "Result of one step. Check `ok` before sending tau.")
+  nb::class_<Solution>(m, "Solution",
+                       "Result of one step. `ok`: the problem as stated was solved; `has_command`: "
+                       "tau is a fresh command (solved, relaxed or damping mode).")
       .def_prop_ro("status", [](const Solution& s) { return s.status; })
       .def_prop_ro("ok", &Solution::ok)
+      .def_prop_ro("has_command", &Solution::has_command)
       .def_prop_ro("message", [](const Solution& s) { return s.message; })
       .def_prop_ro("tau", [](const Solution& s) { return VectorXd(s.tau); }, "Actuated torques (na).")
       .def_prop_ro("qdd", [](const Solution& s) { return VectorXd(s.qdd); }, "Accelerations (nv).")
@@ -153,6 +174,7 @@ void bind_controller(nb::module_& m) {
       .def("add_constraint", &Controller::add_constraint, "constraint"_a)
       .def_prop_ro("torque_limits", &Controller::torque_limits, nb::rv_policy::reference_internal)
       .def_prop_ro("joint_limits", &Controller::joint_limits, nb::rv_policy::reference_internal)
+      .def_prop_ro("friction_margin", &Controller::friction_margin, nb::rv_policy::reference_internal)
       .def_prop_ro("force_regularization", &Controller::force_regularization,
                    nb::rv_policy::reference_internal)
       // Solutions are returned as copies: one kept from an earlier tick must not change.

@@ -152,6 +152,11 @@ void bind_tasks(nb::module_& m) {
       "f^T W f with W = identity, a 3x3 matrix per contact point, or 'minimise torques' (||tau||^2).")
       .def_prop_rw("weighting", &ForceRegularization::weighting, &ForceRegularization::set_weighting)
       .def("set_matrix", &ForceRegularization::set_matrix, "W"_a);
+  nb::class_<FrictionMarginTask, Task>(
+      m, "FrictionMarginTask",
+      "sum_i ||T_i f_i - s_i sum_j T_j f_j||^2 / s_i (forces per robot weight): tangential forces "
+      "shared in proportion to the normal ones s_i of the last solution.")
+      .def_prop_ro("shares", &FrictionMarginTask::shares);
 }
 
 }  // namespace wbid::python

@@ -10,8 +10,10 @@
 #include "wbid/constraints/torque_limits.hpp"
 #include "wbid/contacts/contact.hpp"
 #include "wbid/formulation.hpp"
+#include "wbid/relaxation.hpp"
 #include "wbid/robot_state.hpp"
 #include "wbid/solvers/qp_solver.hpp"
+#include "wbid/tasks/friction_margin.hpp"
 #include "wbid/tasks/regularization_tasks.hpp"
 
 namespace wbid {
@@ -22,11 +24,17 @@ struct ControllerSettings {
   std::string solver = default_solver();
   /// Weight of ‖q̈‖² (0 disables; needs tasks on every direction then).
   double acceleration_regularization = 1e-6;
-  /// Weight and kind of the force regularisation fᵀ W f (0 disables).
-  // 1e-7 per N²: enough to fix the internal forces, small enough that the bias it puts on a
-  // CoM task (weight 1, m/s²) stays below 1e-3 m/s² for an 80 kg robot.
-  double force_regularization = 1e-7;
+  /// Weight and kind of the force regularisation (0 disables). Dimensionless: the forces are
+  /// measured in units of the robot's weight (ForceRegularization). 0.05 fixes the internal
+  /// forces and lowers a CoM task's acceleration (weight 1, m/s²) by ≈ 1.3e-3 m/s² on four feet;
+  /// 1e-8 … 1e-1 all work.
+  double force_regularization = 0.05;
   ForceWeighting force_weighting = ForceWeighting::Identity;
+  /// Weight of the FrictionMarginTask (0 disables): tangential forces shared in proportion to the
+  /// normal ones, so no contact uses more of its friction cone than the motion needs.
+  double friction_margin = 0.0;
+  /// What is solved when the hard problem has no solution (Relaxation).
+  RelaxationSettings relaxation;
   bool torque_limits = true;
   JointLimitSettings joint_limits;
   /// Reduced formulation on a legged robot: solve the dynamics and contact equalities leg by leg
@@ -39,7 +47,10 @@ struct ControllerSettings {
   bool screen_constraints = true;
 };
 
-enum class SolveStatus { Solved, Infeasible, MaxIterations, NumericalError, NotSolved };
+/// Solved: the problem as stated. Relaxed: the hard problem had no solution; the relaxed one's
+/// (Relaxation: joint limits, then contact accelerations give). Damping: even that failed;
+/// τ = −damping q̇ within the torque limits, q̈ and f zero. The others: no command (zero outputs).
+enum class SolveStatus { Solved, Infeasible, MaxIterations, NumericalError, NotSolved, Relaxed, Damping };
 const char* to_string(SolveStatus status);
 
 /// Wall times of the last step, in microseconds.
@@ -61,7 +72,12 @@ struct Solution {
   int iterations = 0;
   double objective = 0;
   Timings timings;
+  /// The problem as stated was solved.
   bool ok() const { return status == SolveStatus::Solved; }
+  /// τ is a fresh command to send: Solved, Relaxed or Damping.
+  bool has_command() const {
+    return status == SolveStatus::Solved || status == SolveStatus::Relaxed || status == SolveStatus::Damping;
+  }
 };
 
 class Controller {
@@ -98,6 +114,7 @@ class Controller {
   TorqueLimits& torque_limits() { return *torque_limits_; }
   JointLimits& joint_limits() { return *joint_limits_; }
   ForceRegularization& force_regularization() { return *force_regularization_; }
+  FrictionMarginTask& friction_margin() { return *friction_margin_; }
 
   /// update + solve. The reference stays valid until the next step or solve (which may return
   /// another object: one per set of contacts and screened / whole problem).
@@ -126,12 +143,15 @@ class Controller {
   int contact_inequality_rows() const;
   std::string contact_names_hint() const;
   std::string task_names_hint() const;
-  Workspace* find_workspace(unsigned constraints_mask);
-  Workspace& workspace(unsigned constraints_mask);  // found or made
+  Workspace* find_workspace(unsigned constraints_mask, bool relaxed = false);
+  Workspace& workspace(unsigned constraints_mask, bool relaxed = false);  // found or made
   Solution& fail(Workspace& ws, SolveStatus status, const std::string& message);
   Solution& solve_qp();
   /// Builds and solves the QP of `ws` with `constraints`; checks and recovers the solution.
   Solution& solve_in(Workspace& ws, const std::vector<std::shared_ptr<Constraint>>& constraints);
+  /// The relaxed problem (Relaxation) of this tick, or the damping mode if it fails too.
+  Solution& solve_relaxed(unsigned constraints_mask, const std::string& why);
+  Solution& damp(Workspace& ws, const std::string& why);
   /// Whether the solution satisfies the enabled constraints (their rows computed this tick).
   bool satisfies_constraints(const Solution& sol) const;
 
@@ -149,6 +169,7 @@ class Controller {
   std::shared_ptr<TorqueLimits> torque_limits_;
   std::shared_ptr<JointLimits> joint_limits_;
   std::shared_ptr<ForceRegularization> force_regularization_;
+  std::shared_ptr<FrictionMarginTask> friction_margin_;
   std::shared_ptr<AccelerationRegularization> acceleration_regularization_;
   std::vector<std::unique_ptr<Workspace>> workspaces_;
   std::vector<std::unique_ptr<Workspace>> retired_;  // of an earlier formulation or solver
@@ -158,6 +179,7 @@ class Controller {
   const Solution* solution_ = &no_solution_;
   double update_time_ = 0;
   bool updated_ = false;
+  bool input_error_ = false;  // the last solve_in failed on the user's numbers (not relaxable)
 };
 
 }  // namespace wbid

@@ -65,6 +65,11 @@ class Formulation {
                 const ContactSet& contacts, QpProblem& qp);
   /// Unit rows that go on the QP's diagonal (not τ rows of the reduced formulation).
   bool is_diagonal_cost(const LinearRows& rows) const;
+  /// Dense rows on the forces alone (force regularisation, friction margin): added to the force
+  /// block of the QP directly.
+  bool is_force_cost(const LinearRows& rows) const;
+  void add_force_cost(const LinearRows& rows, double weight, const RobotState& state,
+                      const ContactSet& contacts, QpProblem& qp);
   LinearRows& rows_of(const Task* task);
   /// The Gram of the stacked rows (in z: reduced first, with the basic variables' unit rows).
   void add_stacked_costs(QpProblem& qp);

@@ -21,6 +21,9 @@ struct LinearRows {
   VectorXd lower, upper;
   Selection selection_block = Selection::None;
   Eigen::VectorXi selection;
+  /// Cost rows only: the task's weight is multiplied by it, so a task can state its rows in its
+  /// own units (forces per robot weight: ForceRegularization). Reset to 1 by resize.
+  double weight_scale = 1.0;
 
   int rows() const { return static_cast<int>(lower.size()); }
   /// Target of a cost row (lower == upper).

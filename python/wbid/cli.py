@@ -27,7 +27,8 @@ import argparse
 import sys
 from typing import Optional, Sequence
 
-from .validation import check_output_path, finite_float, nonnegative_float, positive_float, positive_int
+from .validation import (check_output_path, finite_float, nonnegative_float, nonnegative_int, positive_float,
+                         positive_int)
 
 __all__ = ["main", "build_parser", "UsageError", "EXIT_OK", "EXIT_FAILED", "EXIT_USAGE"]
 
@@ -90,6 +91,12 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--plot", default=None, help="write the walk figure to this .png")
     w.add_argument("--video", default=None, help="record an .mp4 (a .gif if ffmpeg is missing) or a .gif")
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
+    w.add_argument("--estimator", choices=["truth", "ekf"], default="truth",
+                   help="the state the controller reads: the simulator's (truth) or the EKF's on "
+                        "simulated IMU, encoder and torque sensors (docs/estimation.md)")
+    w.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the sensor noise (--estimator ekf)")
+    w.add_argument("--floor-friction", type=positive_float, default=None,
+                   help="the simulated floor's friction coefficient (the controller keeps the config's)")
     from .soft.options import add_soft_arguments
 
     add_soft_arguments(w)  # --terrain soft|rigid, --contact-model compliant|rigid, --stiffness ...
@@ -101,6 +108,14 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--formulation", choices=["reduced", "full"], default="reduced")
     s.add_argument("--solver", choices=solvers, default=default_solver)
     s.add_argument("--com-level", choices=["acceleration", "force"], default="acceleration")
+
+    c = sub.add_parser("campaign", parents=[common],
+                       help="fault campaign: survival boundaries of pushes, payloads, friction ... (TOML spec)")
+    c.add_argument("spec", help="campaign spec (.toml, see docs/campaign.md)")
+    c.add_argument("--out", default=None, help="output folder (default: campaign_<name>)")
+    c.add_argument("--workers", type=positive_int, default=None, help="local worker processes (default: the CPUs)")
+    c.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT")
+    c.add_argument("--serial", action="store_true", help="run every case in this process")
     return p
 
 
@@ -234,6 +249,15 @@ def _prepare(args):
 # ------------------------------------------------------------------------------------------------
 
 
+def _floor(args) -> list:
+    """The plant's floor friction, when it differs from the config's (a disturbance)."""
+    if args.floor_friction is None:
+        return []
+    from .sim.disturbances import FloorFriction
+
+    return [FloorFriction(args.floor_friction)]
+
+
 def _walk(args, config) -> int:
     from .soft.options import run_walk_from_args
 
@@ -243,6 +267,8 @@ def _walk(args, config) -> int:
         com_level=args.com_level, video=args.video, progress=not args.no_progress,
         step_length=overrides.pop("step_length"), step_height=overrides.pop("step_height"),
         swing_duration=overrides.pop("swing_duration"), gait_overrides=overrides,
+        estimator=None if args.estimator == "truth" else args.estimator, seed=args.seed,
+        disturbances=_floor(args),
     )
     print(result.format_summary())  # before the figure: a failed plot must not lose it
     code = EXIT_OK if result.ok else EXIT_FAILED
@@ -277,6 +303,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         debug = args.debug
+        if args.command == "campaign":
+            from .campaign.command import campaign_command
+
+            return campaign_command(args, UsageError)
         config = _prepare(args)
         return _walk(args, config) if args.command == "walk" else _stand(args, config)
     except UsageError as e:

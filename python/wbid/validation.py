@@ -45,15 +45,24 @@ def nonnegative_float(text: str) -> float:
     return x
 
 
-def positive_int(text: str) -> int:
-    """An integer >= 1 (counts)."""
+def _integer(text: str, low: int) -> int:
     try:
         n = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
+    if n < low:
+        raise argparse.ArgumentTypeError(f"must be >= {low}, got {text!r}")
     return n
+
+
+def positive_int(text: str) -> int:
+    """An integer >= 1 (counts)."""
+    return _integer(text, 1)
+
+
+def nonnegative_int(text: str) -> int:
+    """An integer >= 0 (seeds)."""
+    return _integer(text, 0)
 
 
 def check_output_path(path, suffixes: tuple[str, ...] | None = None, what: str = "output") -> pathlib.Path:

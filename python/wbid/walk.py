@@ -15,14 +15,17 @@ from __future__ import annotations
 import math
 import pathlib
 import time
-from typing import Any, Callable, Optional
+from collections import deque
+from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
 
 from .gait import CrawlParams, CrawlPlanner
 from .robots import ControllerGains, RobotConfig, load_config, reference_configuration
 from .stand import _make_sim, fall_reason, run_stand, settled_configuration
-from .walk_controller import WalkController, joint_damping
+from .walk_controller import GRAVITY, WalkController, joint_damping
+from .walk_log import WalkLog, log_every, walk_log_shapes
+from .walk_metrics import WalkMetrics
 from .walk_results import StandResult, WalkResult, _config_checks, _walk_summary, format_summary
 
 __all__ = [
@@ -36,6 +39,17 @@ __all__ = [
     "joint_damping",
     "settled_configuration",
 ]
+
+
+# The per-tick values WalkMetrics.update takes (all from the plant, but the controller's forces).
+_METRIC_INPUTS = ("t", "com", "com_ref", "base_pos", "base_rpy", "feet", "foot_omega", "swing_foot",
+                  "swing_ref", "stance", "load", "contact", "forces", "ctrl_forces", "tau", "qp_ok",
+                  "step_time")
+
+
+def _walk_end(planner, max_time: Optional[float]) -> float:
+    """The plan's duration (it grows when a push recovery re-plans), capped at ``max_time``."""
+    return planner.duration if max_time is None else min(planner.duration, float(max_time))
 
 
 def crawl_params(config: RobotConfig, distance: Optional[float] = None, cycles: Optional[int] = None,
@@ -75,13 +89,23 @@ def run_walk(
     swing_duration: Optional[float] = None,
     gait_overrides: Optional[dict] = None,
     gains: Optional[ControllerGains] = None,
-    force_regularization: float = 1e-6,
+    force_regularization: float = 0.5,
+    friction_margin: float = 1.0,
     early_touchdown: bool = True,
     settled_start: bool = True,
     stop_on_fall: bool = True,
     sim=None,
     callback: Optional[Callable[[int, "WalkController", Any], None]] = None,
     controller_factory: Optional[Callable[..., "WalkController"]] = None,
+    disturbances: Sequence[Any] = (),
+    control_rate: Optional[float] = None,
+    latency: float = 0.0,
+    estimator: Optional[str] = None,
+    sensors=None,
+    seed: int = 0,
+    max_time: Optional[float] = None,
+    max_log_rows: int = 50_000,
+    push_recovery: bool = True,
 ) -> WalkResult:
     """Simulate a crawl of ``distance`` metres (or ``steps`` foot steps, rounded up to whole
     gait cycles) straight ahead on flat ground and return the logs and summary.
@@ -97,11 +121,34 @@ def run_walk(
     height, camera distance/azimuth/elevation).
     ``settled_start``: spawn with the feet pressed into the ground by their static
     penetration (see :func:`settled_configuration`) instead of just touching it.
+    ``force_regularization``, ``friction_margin``: the controller's weights
+    (:class:`WalkController`).
     ``gait_overrides``: extra :class:`~wbid.gait.CrawlParams` fields (e.g. com_margin).
     ``controller_factory(config, urdf_text, **controller_kw)`` makes the controller (default
     :class:`WalkController`; e.g. one with compliant contacts, see :mod:`wbid.soft`).
     ``callback(tick, walk_controller, solution)`` is called after every control step (after
     ``sim.step``).
+    ``disturbances``: plant-side perturbations (pushes, payloads, floor friction, ...; see
+    :mod:`wbid.sim.disturbances`), objects with ``setup(sim)`` (once, after the settled start)
+    and ``apply(sim, t, ref)`` (every tick, before ``sim.step``; ``ref`` the planner's
+    reference, e.g. to push during a given swing).
+    ``control_rate`` (Hz): the controller runs every ``round(1 / (control_rate · dt))`` ticks
+    and its torques are held in between (default: every tick). ``latency`` (s): the torques
+    computed at tick k reach the robot at tick ``k + round(latency / dt)`` (the first command
+    is sent until then).
+    ``estimator``: None (the controller reads the simulator's true state) or "ekf": it reads the
+    estimate of :class:`wbid.estimation.EstimatedState` (IMU + leg kinematics, simulated sensors
+    ``sensors`` — a :class:`wbid.sim.sensors.SensorParams`, default its data-sheet noise — with
+    noise seed ``seed``), and early touchdowns come from the estimated contacts, not MuJoCo's.
+    Giving ``sensors`` alone implies "ekf"; the summary then also has estimate_error_xy (m,
+    the estimated base position against the simulator's at the end) and estimate_drift_fraction
+    (that over the distance walked). ``max_time`` (s): stop the walk there (not a fall).
+    ``push_recovery``: detect a push from the controller's CoM state (capture point) and step /
+    re-plan (:mod:`wbid.gait.push_recovery`; summary ``push_reactions``, ``push_steps``,
+    ``push_step_shift_max``, ``push_reaction_times``, ``push_xi_error_max``).
+    ``max_log_rows``: the logs keep every tick up to this many ticks, else every k-th tick (the
+    summary is measured at every tick whatever k: :mod:`wbid.walk_metrics`), so a 10 m walk's
+    logs stay ≈ 40 MB.
 
     Summary (all from the simulator unless said otherwise):
         distance (base x displacement, m), planned_distance, duration (s), mean_speed;
@@ -138,19 +185,40 @@ def run_walk(
         check_output_path(plot, None, "plot")
     if video is not None:
         check_output_path(video, None, "video")
+    if control_rate is not None and not (math.isfinite(control_rate) and control_rate > 0):
+        raise ValueError(f"control_rate must be a positive number of Hz, got {control_rate!r}")
+    if not (math.isfinite(latency) and latency >= 0):
+        raise ValueError(f"latency must be >= 0 s, got {latency!r}")
+    if sensors is not None and estimator is None:
+        estimator = "ekf"
+    if estimator not in (None, "ekf"):
+        raise ValueError(f"estimator must be None (true state) or 'ekf', got {estimator!r}")
+    if max_time is not None and not (math.isfinite(max_time) and max_time >= 0):
+        raise ValueError(f"max_time must be >= 0 s, got {max_time!r}")
     config = load_config(config_name) if isinstance(config_name, str) else config_name
     sim = _make_sim(config, sim)
     ckw = dict(formulation=formulation, solver=solver, com_level=com_level, gains=gains,
-               force_regularization=force_regularization)
+               force_regularization=force_regularization, friction_margin=friction_margin)
     q0 = settled_configuration(sim, config, controller_factory=controller_factory, **ckw) if settled_start else reference_configuration(config, sim.pin_model)
     sim.reset(q0)
     dt = sim.timestep
+    period = max(1, int(round(1.0 / (control_rate * dt)))) if control_rate is not None else 1
+    delay = int(round(latency / dt))
+    pending: deque = deque()  # commands in flight (latency)
 
     wc = (controller_factory or WalkController)(config, sim.urdf_text, **ckw)
     feet_names = wc.feet
     nfeet = len(feet_names)
     q, v = sim.state()
     com0, feet0 = wc.start(q, v, q_posture=q0)
+    for d in disturbances:
+        d.setup(sim)
+    source = None  # the state the controller reads: the simulator's, or the estimator's
+    if estimator == "ekf":
+        from .estimation import EstimatedState
+
+        source = EstimatedState(sim, sensors, seed=int(seed))
+        source.reset()
 
     overrides = dict(step_length=step_length, step_height=step_height, swing_duration=swing_duration)
     overrides.update(gait_overrides or {})
@@ -160,6 +228,11 @@ def run_walk(
     params = crawl_params(config, distance=distance, cycles=cycles, **overrides)
     planner = CrawlPlanner(feet_names, feet0, com0, params)
     params = planner.params
+    # --- push recovery (wbid.gait.push_recovery): detector + step adjustment + re-plan ---
+    from .gait.push_recovery import PushRecovery, controller_state
+
+    recovery = PushRecovery(planner) if push_recovery else None
+    # --- end push recovery ---
 
     # The CoM height target may be offset from the standing one (config.base_height_offset):
     # it is reached smoothly during the initial dwell.
@@ -176,8 +249,7 @@ def run_walk(
         e = np.array([0.0, 0.0, 1.0])
         return e * float(p), e * float(vv), e * float(a)
 
-    t_total = planner.duration
-    n_ticks = int(round(t_total / dt))
+    n_ticks = int(round(_walk_end(planner, max_time) / dt))  # as planned now
     nominal_height = sim.base_height()
 
     recorder = None
@@ -196,9 +268,10 @@ def run_walk(
         except ImportError:  # pragma: no cover
             bar = None
 
-    L = {k: [] for k in ("t", "com", "com_ref", "com_vel", "base_pos", "base_height", "feet",
-                         "swing_ref", "swing_foot", "stance", "load", "contact", "forces", "tau",
-                         "qp_ok", "step_time", "solve_time", "ctrl_forces", "foot_omega", "base_rpy")}
+    shapes = walk_log_shapes(nfeet, wc.robot.na)
+    log = WalkLog(n_ticks, shapes, log_every(n_ticks, max_log_rows))
+    metrics = WalkMetrics(nfeet, wc.robot.effort_limit, float(config.foot_radius), dt,
+                          wc.mass * GRAVITY, _config_checks(config).torque_saturation, n_ticks)
     support, support_t = [], []
     last_phase = None
     foot_index = {f: i for i, f in enumerate(feet_names)}
@@ -206,59 +279,73 @@ def run_walk(
     fell = False
     why = ""  # the fall's reason
     wall0 = time.perf_counter()
-    tick = 0
     try:
-        for tick in range(n_ticks):
+        tick = -1
+        while True:  # to the plan's end: a push recovery may lengthen the plan
+            tick += 1
+            if tick >= int(round(_walk_end(planner, max_time) / dt)):
+                break
             t = tick * dt
             tp = t  # plan time
-            q, v = sim.state()
+            q, v = sim.state() if source is None else source.state()
             ref = planner.reference(tp)
-            contacts = sim.foot_contacts()
+            contacts = sim.foot_contacts()  # the plant's truth: logs and metrics
+            touching = ({f: c[0] for f, c in contacts.items()} if source is None else source.contacts)
             feet_pos = sim.foot_positions()
 
             # early touchdown detected by the simulator during the second half of the swing
             ph = ref.phase
             if (early_touchdown and ph.kind == "swing" and ref.swing_foot is not None
-                    and tp - ph.t0 > 0.5 * ph.duration and contacts[ref.swing_foot][0]):
+                    and tp - ph.t0 > 0.5 * ph.duration and touching[ref.swing_foot]):
                 if planner.touchdown(ref.swing_foot, tp, feet_pos[ref.swing_foot]):
                     touchdowns.append((tp, ref.swing_foot, tp - ph.t0 - ph.duration))
                     ref = planner.reference(tp)
+            # --- push recovery: capture point from the controller's state; may re-plan ---
+            if recovery is not None and tick % period == 0:
+                ref = recovery.update(tp, ref, *controller_state(wc)) or ref
+            # --- end push recovery ---
             if ref.phase is not last_phase:
                 last_phase = ref.phase
                 support.append(np.array(ref.support_polygon))
                 support_t.append(tp)
 
-            tau, sol = wc.control(q, v, ref, com_offset(tp))
+            if tick % period == 0:
+                command, sol = wc.control(q, v, ref, com_offset(tp))
+            pending.append(command)
+            tau = pending.popleft() if len(pending) > delay else pending[0]
 
-            L["t"].append(tp)
+            q_true = q if source is None else sim.state()[0]  # metrics: the plant's truth
             cref = ref.com_pos if dz == 0.0 else ref.com_pos + com_offset(tp)[0]
-            L["com_ref"].append(np.array(cref))
-            L["com_vel"].append(np.array(wc.ctrl.state.com_velocity))
-            L["base_pos"].append(q[:3].copy())
-            L["base_height"].append(float(q[2]))
-            L["base_rpy"].append(base_rpy(q))
-            L["feet"].append(np.array([feet_pos[f] for f in feet_names]))
-            L["foot_omega"].append(np.array(  # world angular velocity of the feet (sim state)
-                [np.array(wc.ctrl.state.frame_velocity(wc.foot_ids[f]))[3:] for f in feet_names]))
-            L["swing_ref"].append(  # the swing task's reference (planner + lift-off offset)
-                np.array(wc.swing_tasks[ref.swing_foot].position_reference)
-                if ref.swing_foot is not None and wc.in_swing(ref.swing_foot) else np.full(3, np.nan))
-            L["swing_foot"].append(foot_index[ref.swing_foot] if ref.swing_foot is not None else -1)
-            L["stance"].append([f in ref.stance for f in feet_names])
-            L["load"].append([ref.load[f] for f in feet_names])
-            L["contact"].append([contacts[f][0] for f in feet_names])
-            L["forces"].append(np.array([contacts[f][1] for f in feet_names]))
-            cf = wc.ctrl.contact_forces() if sol.ok else {}
-            L["ctrl_forces"].append(np.array([cf.get(f, np.zeros(3)) for f in feet_names]))
-            L["tau"].append(tau)
-            L["qp_ok"].append(bool(sol.ok))
-            L["step_time"].append(float(sol.timings.total))
-            L["solve_time"].append(float(sol.timings.solve))
+            swinging = ref.swing_foot is not None and wc.in_swing(ref.swing_foot)
+            cf = wc.ctrl.contact_forces() if sol.has_command else {}
+            row = dict(
+                t=tp, com_ref=np.array(cref), base_pos=q_true[:3].copy(), base_rpy=base_rpy(q_true),
+                feet=np.array([feet_pos[f] for f in feet_names]),
+                foot_omega=sim.foot_angular_velocities(),
+                # the swing task's reference (planner + lift-off offset)
+                swing_ref=(np.array(wc.swing_tasks[ref.swing_foot].position_reference) if swinging
+                           else np.full(3, np.nan)),
+                swing_foot=foot_index[ref.swing_foot] if ref.swing_foot is not None else -1,
+                stance=np.array([f in ref.stance for f in feet_names]),
+                load=np.array([ref.load[f] for f in feet_names]),
+                contact=np.array([contacts[f][0] for f in feet_names]),
+                forces=np.array([contacts[f][1] for f in feet_names]),
+                ctrl_forces=np.array([cf.get(f, np.zeros(3)) for f in feet_names]),
+                tau=tau, qp_ok=bool(sol.ok), step_time=float(sol.timings.total),
+            )
 
+            for d in disturbances:
+                d.apply(sim, tp, ref)
             sim.step(tau)
             # MuJoCo's own CoM of the robot at the state the controller used: mj_step computes the
             # kinematics (subtree_com) before integrating.
-            L["com"].append(np.array(sim.data.subtree_com[sim.base_body]))
+            row["com"] = np.array(sim.data.subtree_com[sim.base_body])
+            metrics.update(**{k: row[k] for k in _METRIC_INPUTS})
+            if log.due(tick):
+                log.record(**row, base_height=row["base_pos"][2], com_vel=np.array(wc.ctrl.state.com_velocity),
+                           solve_time=float(sol.timings.solve))
+            if source is not None:
+                source.update({f: not wc.in_swing(f) for f in feet_names})
             if recorder is not None:
                 recorder.step()
             if callback is not None:
@@ -273,16 +360,23 @@ def run_walk(
                 break
     finally:
         if bar is not None:
-            bar.update(bar.total - bar.n if not fell else 0)
+            bar.update(max(0, bar.total - bar.n) if not fell else 0)
             bar.close()
         video_path = recorder.close() if recorder is not None else None
     wall = time.perf_counter() - wall0
 
-    logs = {k: np.asarray(val) for k, val in L.items()}
+    logs = log.arrays()
     logs["support"] = support
     logs["support_t"] = np.asarray(support_t)
     logs["touchdowns"] = touchdowns
-    summary = _walk_summary(logs, wc, planner, fell, why, wall, feet_names)
+    summary = _walk_summary(metrics, logs, wc, planner, fell, why, wall, feet_names)
+    if source is not None:  # what the controller believed at the end, against the truth
+        q_est, q_true = source.state()[0], sim.state()[0]
+        err = float(np.linalg.norm(q_est[:2] - q_true[:2]))
+        summary["estimate_error_xy"] = err
+        summary["estimate_drift_fraction"] = err / max(abs(summary["distance"]), 1e-9)
+    if recovery is not None:  # --- push recovery's summary keys ---
+        summary.update(recovery.summary())
     result = WalkResult(
         robot=config.name, formulation=str(formulation), solver=wc.settings.solver, com_level=com_level,
         params=params, feet_names=feet_names, effort_limit=np.array(wc.robot.effort_limit),

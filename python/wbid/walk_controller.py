@@ -81,7 +81,18 @@ class WalkController:
         solver: a QP backend of :func:`wbid.available_solvers` (default :func:`wbid.default_solver`).
         com_level: "acceleration" (CoMTask) or "force" (CoMForceTask).
         gains: task weights and gains (default ``config.controller``).
-        force_regularization: weight of the contact-force regularisation.
+        force_regularization: weight of the contact-force regularisation (dimensionless: forces
+            per robot weight, see :class:`wbid.ForceRegularization`). 0.5 lowers the CoM's
+            acceleration by ≈ 0.5 / (3 g) = 17 mm/s² on three feet (0.17 mm of CoM height at
+            kp = 100) and fixes the internal forces firmly: below ≈ 1e-4 a loaded stance foot
+            of HyQ's crawl briefly leaves the ground now and then (569 ticks of 10,600 at 1e-8),
+            and the compliant controller on 5 kN/m ground rolls 2.5× more at 0.05 than at 0.7.
+        friction_margin: weight of the :class:`wbid.FrictionMarginTask` (0: off): tangential
+            forces shared in proportion to the normal ones, so a foot being unloaded does not use
+            its friction cone (on HyQ's crawl without it: |f_t|/f_n up to 0.64 on the unloading
+            foot, where the motion needs ≈ 0.16).
+        relaxation: when the hard QP has no solution, send the relaxed problem's torques
+            (:class:`wbid.RelaxationSettings`) instead of the previous ones.
         f_nominal: maximum normal force of a fully loaded foot (N); default m·g.
         torque_limits: enforce the URDF effort limits in the QP.
         damping_compensation: add ``D q̇`` (URDF joint damping, see :func:`joint_damping`) to the
@@ -111,7 +122,9 @@ class WalkController:
         solver: Optional[str] = None,
         com_level: str = "acceleration",
         gains: Optional[ControllerGains] = None,
-        force_regularization: float = 1e-6,
+        force_regularization: float = 0.5,
+        friction_margin: float = 1.0,
+        relaxation: bool = True,
         f_nominal: Optional[float] = None,
         torque_limits: bool = True,
         damping_compensation: bool = True,
@@ -133,6 +146,8 @@ class WalkController:
         settings.formulation = _formulation(formulation)
         settings.solver = solver or wbid.default_solver()
         settings.force_regularization = force_regularization
+        settings.friction_margin = friction_margin
+        settings.relaxation.enabled = bool(relaxation)
         settings.torque_limits = torque_limits
         self.settings = settings
         self.ctrl = wbid.Controller(self.robot, settings)
@@ -176,7 +191,11 @@ class WalkController:
         self.trunk_rotation0 = np.eye(3)
         self.heading0 = 0.0
         self.tau_prev = np.zeros(self.robot.na)
-        self.failures = 0
+        self.failures = 0  # ticks whose hard QP failed (relaxed, damping or no command)
+        self.relaxed = 0  # ... of which the relaxed problem gave the command
+        self.damping_mode = 0  # ... of which the damping mode gave it
+        self.stale = 0  # consecutive ticks without a fresh command, now
+        self.stale_max = 0  # the longest such run
         self.solution = None
 
     # ------------------------------------------------------------------ setup
@@ -299,18 +318,30 @@ class WalkController:
     def step(self, q: np.ndarray, v: np.ndarray):
         """Solves the QP at (q, v). Returns (tau to send, solution): the QP torques plus the
         joint-damping compensation ``D q̇`` and the friction compensation ``F tanh((q̇ + T q̈) / ε)``,
-        clipped to the effort limits. On a failed QP the previously sent torques are returned
-        again and ``failures`` is incremented."""
+        clipped to the effort limits. When the hard QP has no solution the controller's relaxed
+        problem (``sol.status`` Relaxed) or damping mode (Damping) gives the command, counted in
+        ``failures``, ``relaxed`` and ``damping_mode``; only without any command (relaxation disabled)
+        are the previous torques sent again (``stale_max`` counts the longest such run)."""
+        import wbid
+
         sol = self.ctrl.step(q, v)
         self.solution = sol
-        if sol.ok:
-            qd = np.asarray(v)[6:]
-            tau = (np.array(sol.tau) + self.damping * qd
-                   + friction_compensation(self.friction, qd, self.friction_eps,
-                                           np.asarray(sol.qdd)[6:], self.friction_lead))
-            self.tau_prev = np.clip(tau, -self.effort_limit, self.effort_limit)
-        else:
+        if not sol.ok:
             self.failures += 1
+            self.relaxed += sol.status == wbid.SolveStatus.Relaxed
+            self.damping_mode += sol.status == wbid.SolveStatus.Damping
+        if sol.has_command:
+            tau = np.array(sol.tau)
+            if sol.status != wbid.SolveStatus.Damping:  # the damping mode's torques are sent as they are
+                qd = np.asarray(v)[6:]
+                tau += (self.damping * qd
+                        + friction_compensation(self.friction, qd, self.friction_eps,
+                                                np.asarray(sol.qdd)[6:], self.friction_lead))
+            self.tau_prev = np.clip(tau, -self.effort_limit, self.effort_limit)
+            self.stale = 0
+        else:
+            self.stale += 1
+            self.stale_max = max(self.stale_max, self.stale)
         return self.tau_prev.copy(), sol
 
     def control(self, q, v, ref: GaitReference, com_offset=None):

@@ -97,7 +97,7 @@ _UNITS = {
     "swing_err_max": "m", "foot_slip_max": "m", "contact_slip_max": "m", "step_time_median_us": "µs",
     "step_time_p99_us": "µs", "base_height_min": "m", "base_height_max": "m", "base_z_ptp": "m",
     "base_roll_ptp": "rad", "base_pitch_ptp": "rad",
-    "base_drift": "m", "planned_distance": "m", "com_drift": "m",
+    "base_drift": "m", "torque_jump_max": "N m", "estimate_error_xy": "m", "planned_distance": "m", "com_drift": "m",
 }
 
 
@@ -144,106 +144,34 @@ def _ptp(x: np.ndarray) -> float:
     return float(np.ptp(x)) if len(x) else 0.0
 
 
-def _max_stance_slip(feet: np.ndarray, contact: np.ndarray, stance: np.ndarray) -> np.ndarray:
-    """Per foot: max horizontal displacement of the foot from where it was when its current
-    stance contact started, while in planned stance and in simulated contact."""
-    n, nf, _ = feet.shape
-    out = np.zeros(nf)
-    for j in range(nf):
-        anchor = None
-        on = contact[:, j] & stance[:, j]
-        for i in range(n):
-            if on[i]:
-                if anchor is None:
-                    anchor = feet[i, j, :2]
-                else:
-                    out[j] = max(out[j], float(np.linalg.norm(feet[i, j, :2] - anchor)))
-            else:
-                anchor = None
-    return out
-
-
-def _max_contact_slip(feet: np.ndarray, omega: np.ndarray, contact: np.ndarray, stance: np.ndarray,
-                      radius: float, dt: float) -> np.ndarray:
-    """Per foot: like :func:`_max_stance_slip` but with the rolling of the foot sphere removed:
-    the integral of the horizontal velocity of the sphere's material point touching the flat
-    ground, v_centre − ω × (−r e_z), i.e. the actual sliding."""
-    n, nf, _ = feet.shape
-    out = np.zeros(nf)
-    if n < 2:
-        return out
-    dp = np.diff(feet[:, :, :2], axis=0)  # centre displacement per tick
-    roll = radius * np.stack([omega[:-1, :, 1], -omega[:-1, :, 0]], axis=2)
-    for j in range(nf):
-        acc = None
-        on = contact[:, j] & stance[:, j]
-        for i in range(n - 1):
-            if on[i] and on[i + 1]:
-                acc = np.zeros(2) if acc is None else acc
-                acc = acc + dp[i, j] - roll[i, j] * dt
-                out[j] = max(out[j], float(np.linalg.norm(acc)))
-            else:
-                acc = None
-    return out
-
-
-def _walk_summary(logs, wc, planner, fell, fall_reason, wall, feet_names) -> dict:
-    t = logs["t"]
-    n = len(t)
-    com, cref = logs["com"], logs["com_ref"]
-    err = com - cref
-    exy = np.linalg.norm(err[:, :2], axis=1)
-    e3 = np.linalg.norm(err, axis=1)
-    sf = logs["swing_foot"]
-    swing_err = 0.0
-    if np.any(sf >= 0):
-        idx = np.nonzero(sf >= 0)[0]
-        d = logs["feet"][idx, sf[idx]] - logs["swing_ref"][idx]
-        swing_err = float(np.max(np.linalg.norm(d, axis=1)))
-    limit = np.array(wc.robot.effort_limit)
-    tau_ratio = np.max(np.abs(logs["tau"]) / limit, axis=0) if n else np.zeros(len(limit))
-    slip = _max_stance_slip(logs["feet"], logs["contact"], logs["stance"])
-    cslip = (_max_contact_slip(logs["feet"], logs["foot_omega"], logs["contact"], logs["stance"],
-                               float(wc.config.foot_radius), float(t[1] - t[0]))
-             if n > 1 else np.zeros(len(feet_names)))
-    st = logs["step_time"][logs["qp_ok"]] if n else np.zeros(0)
-    base = logs["base_pos"]
-    distance = float(base[-1, 0] - base[0, 0]) if n else 0.0
-    duration = float(t[-1] - t[0]) if n else 0.0
-    # Unplanned contact losses: a foot in planned stance, fully loaded, without sim contact.
-    loaded = logs["stance"] & (logs["load"] >= 1.0)
-    lost = int(np.sum(loaded & ~logs["contact"]))
-    ratio = _config_checks(wc.config).torque_saturation
+def _walk_summary(metrics, logs, wc, planner, fell, fall_reason, wall, feet_names) -> dict:
+    """The summary of :func:`wbid.walk.run_walk`: the streaming ``metrics``
+    (:class:`wbid.walk_metrics.WalkMetrics`) plus the walk's extent and counters."""
+    m = metrics.summary()
+    base0 = metrics.base_first if metrics.base_first is not None else np.zeros(3)
+    base1 = metrics.base_last if metrics.base_last is not None else base0
+    distance = float(base1[0] - base0[0])
+    duration = float(metrics.t_last - metrics.t0) if metrics.n else 0.0
     return {
         "distance": distance,
         "planned_distance": float(planner.params.step_length * planner.n_cycles),
-        "distance_fraction": _distance_fraction(base, planner),
+        "distance_fraction": _distance_fraction(np.array([base0, base1]), planner),
         "duration": duration,
         "mean_speed": distance / duration if duration > 0 else 0.0,
-        "com_err_xy_max": float(exy.max()) if n else 0.0,
-        "com_err_xy_rms": float(np.sqrt(np.mean(exy**2))) if n else 0.0,
-        "com_err_3d_max": float(e3.max()) if n else 0.0,
-        "com_err_3d_rms": float(np.sqrt(np.mean(e3**2))) if n else 0.0,
-        "swing_err_max": swing_err,
-        "tau_ratio_max": float(tau_ratio.max()) if n else 0.0,
-        # ticks with some |tau| >= ratio x limit (torques saturated, the QP has no authority left)
-        "tau_saturated_fraction": _checks.saturated_fraction(logs["tau"], limit, ratio),
-        "foot_slip_max": float(slip.max()),
-        "foot_slip": {f: float(s) for f, s in zip(feet_names, slip)},
-        "contact_slip_max": float(cslip.max()),
-        "stance_contact_lost_ticks": lost,
+        **{k: m[k] for k in ("com_err_xy_max", "com_err_xy_rms", "com_err_3d_max", "com_err_3d_rms",
+                             "swing_err_max", "tau_ratio_max", "tau_saturated_fraction", "foot_slip_max")},
+        "foot_slip": {f: float(x) for f, x in zip(feet_names, metrics.slip)},
+        **{k: m[k] for k in ("contact_slip_max", "stance_contact_lost_ticks", "friction_used_max",
+                             "sim_friction_used_max", "torque_jump_max")},
         "early_touchdowns": len(logs["touchdowns"]),
         "qp_failures": int(wc.failures),
-        "step_time_median_us": float(np.median(st)) if len(st) else float("nan"),
-        "step_time_p99_us": float(np.percentile(st, 99)) if len(st) else float("nan"),
-        "base_height_min": float(logs["base_height"].min()) if n else 0.0,
-        "base_height_max": float(logs["base_height"].max()) if n else 0.0,
-        # base oscillation after the first second (the crawl's trunk reference is level)
-        "base_z_ptp": _ptp(logs["base_height"][t > t[0] + 1.0]) if n else 0.0,
-        "base_roll_ptp": _ptp(logs["base_rpy"][t > t[0] + 1.0, 0]) if n else 0.0,
-        "base_pitch_ptp": _ptp(logs["base_rpy"][t > t[0] + 1.0, 1]) if n else 0.0,
+        "qp_relaxed": int(wc.relaxed),
+        "qp_damping": int(wc.damping_mode),
+        "stale_ticks_max": int(wc.stale_max),
+        **{k: m[k] for k in ("step_time_median_us", "step_time_p99_us", "base_height_min",
+                             "base_height_max", "base_z_ptp", "base_roll_ptp", "base_pitch_ptp")},
         "fell": bool(fell),
         "fall_reason": fall_reason,
-        "ticks": n,
+        "ticks": metrics.n,
         "wall_time": wall,
     }

@@ -1,6 +1,7 @@
 #include "wbid/tasks/regularization_tasks.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <stdexcept>
 
 #include "wbid/contacts/contact.hpp"
@@ -97,9 +98,16 @@ void ForceRegularization::set_matrix(const Matrix3d& W) {
   weighting_ = ForceWeighting::Matrix;
 }
 
+double robot_weight(const RobotModel& robot) {
+  // m |g|, with the standard gravity for a model without it: the unit of a dimensionless force.
+  const double g = robot.gravity().norm();
+  return std::max(robot.mass(), 1e-3) * (g > 0 ? g : 9.81);
+}
+
 void ForceRegularization::compute(const RobotState& state, const ContactSet& contacts,
                                   LinearRows& rows) {
   const int nf = contacts.nf();
+  const double F = robot_weight(state.robot());
   if (weighting_ == ForceWeighting::MinimizeTorques) {
     const int na = state.robot().na();
     dim_ = na;
@@ -116,6 +124,8 @@ void ForceRegularization::compute(const RobotState& state, const ContactSet& con
   }
   rows.lower.setZero();
   rows.upper.setZero();
+  // Forces per robot weight (torques per robot weight x 1 m): the weight is dimensionless.
+  rows.weight_scale = 1.0 / (F * F);
 }
 
 }  // namespace wbid

@@ -82,6 +82,7 @@ struct CoMPostureController {
   static ControllerSettings settings(const std::string& solver) {
     ControllerSettings s;
     s.solver = solver;
+    s.friction_margin = 1.0;  // as the walking controller: its task allocates nothing either
     return s;
   }
   Controller controller;

@@ -21,9 +21,10 @@ struct Setup {
 };
 
 std::unique_ptr<Setup> make(const RobotModel& robot, FormulationType type, const std::string& solver,
-                            int n_contacts, double force_regularization = 1e-7) {
+                            int n_contacts, double force_regularization = 0.05, bool relaxation = true) {
   ControllerSettings settings;
   settings.force_regularization = force_regularization;
+  settings.relaxation.enabled = relaxation;
   settings.formulation = type;
   settings.solver = solver;
   auto s = std::unique_ptr<Setup>(new Setup{Controller(robot, settings), nullptr, nullptr, nullptr});
@@ -108,7 +109,7 @@ TEST(Formulations, BackendsAgreeOnHyqStanding) {
 TEST(Formulations, InfeasibleQpReturnsStatusAndZeros) {
   const RobotModel robot = hyq();
   for (const char* solver : {"eiquadprog", "daqp", "auto"}) {
-    auto s = make(robot, FormulationType::Reduced, solver, 4);
+    auto s = make(robot, FormulationType::Reduced, solver, 4, 0.05, /*relaxation=*/false);
     const VectorXd q = robot.reference_configuration("standing");
     s->com->set_reference(Vector3d(0, 0, 0.6));
     s->posture->set_reference_from_configuration(q);
@@ -125,11 +126,34 @@ TEST(Formulations, InfeasibleQpReturnsStatusAndZeros) {
   }
 }
 
+TEST(Formulations, InfeasibleQpIsRelaxedWithinTheTorqueLimits) {
+  const RobotModel robot = hyq();
+  for (const char* solver : {"eiquadprog", "daqp", "auto"}) {
+    auto s = make(robot, FormulationType::Reduced, solver, 4);
+    const VectorXd q = robot.reference_configuration("standing");
+    for (const char* foot : kFeet) s->controller.contact(foot)->set_normal_force_bounds(1e5, kInfinity);
+    const Solution& sol = s->controller.step(q, VectorXd::Zero(robot.nv()));
+    ASSERT_EQ(sol.status, SolveStatus::Relaxed) << sol.message;
+    EXPECT_TRUE(sol.has_command());
+    EXPECT_FALSE(sol.ok());
+    EXPECT_NE(sol.message.find("infeasible"), std::string::npos) << sol.message;
+    EXPECT_LE(sol.tau.cwiseAbs().maxCoeff(), robot.effort_limit().maxCoeff() + 1e-6);
+    for (int i = 0; i < 4; ++i) EXPECT_GE(sol.f[3 * i + 2], 1e5 - 1e-3);  // the cones hold
+    // The dynamics hold: M q̈ + h = Sᵀ τ + J_fᵀ f.
+    const RobotState& st = s->controller.state();
+    VectorXd gen = st.M() * sol.qdd + st.h();
+    gen.tail(12) -= sol.tau;
+    for (int i = 0; i < 4; ++i)
+      gen -= s->controller.contacts()[i].force_jacobian().transpose() * sol.f.segment<3>(3 * i);
+    EXPECT_LE(gen.cwiseAbs().maxCoeff(), 1e-6 * (1 + 1e5));
+  }
+}
+
 TEST(Formulations, ConflictingJointLimitsAreNamed) {
   const RobotModel robot = hyq();
   JointLimitSettings limits;
   limits.acceleration = limits.velocity = true;
-  auto s = make(robot, FormulationType::Reduced, "eiquadprog", 4);
+  auto s = make(robot, FormulationType::Reduced, "eiquadprog", 4, 0.05, /*relaxation=*/false);
   s->controller.joint_limits().set_settings(limits);
   s->controller.joint_limits().set_acceleration_limit(VectorXd::Constant(12, 1.0));
   const VectorXd q = robot.reference_configuration("standing");

@@ -7,6 +7,7 @@ CODE runs with ``wbid``, ``np``, ``robot`` (HyQ), ``arm`` (UR5), ``q``, ``v``, `
 foot contacts) in scope; the
 value of its last expression is the result. Prints one line: ``RAISED <type>: <message>``,
 ``FAILED <status>`` (a Solution with ok False whose outputs are all zero and whose message is set),
+``COMMAND <status>`` (the relaxed problem's or the damping mode's finite command, with a message),
 ``BAD-SOLUTION <why>`` (a failed Solution with non-zero or NaN outputs, or an ok one with NaN), or
 ``OK``. A crash shows as the process's return code.
 """
@@ -37,6 +38,10 @@ def describe(result) -> str:
     outputs = np.concatenate([result.tau, result.qdd, result.f])
     if result.ok:
         return "OK" if np.all(np.isfinite(outputs)) else "BAD-SOLUTION non-finite outputs with ok"
+    if result.has_command:  # relaxed problem or damping mode: a command, said so
+        if not result.message or not np.all(np.isfinite(outputs)):
+            return "BAD-SOLUTION a command without a message or with non-finite outputs"
+        return f"COMMAND {result.status.name}"
     if not result.message or result.status == wbid.SolveStatus.Solved:
         return "BAD-SOLUTION failed without a status and message"
     if np.any(outputs != 0):

@@ -71,8 +71,9 @@ ops = st.one_of(
 
 def check(sol):
     out = np.concatenate([sol.tau, sol.qdd, sol.f])
-    if sol.ok:
-        assert np.all(np.isfinite(out)), "ok with non-finite outputs"
+    if sol.ok or sol.has_command:  # solved, or the relaxed problem's / damping mode's command
+        assert np.all(np.isfinite(out)), "a command with non-finite outputs"
+        assert sol.ok or sol.message, "a relaxed command without a message"
     else:
         assert sol.message and sol.status != wbid.SolveStatus.Solved, "failed without a status"
         assert np.all(out == 0), "failed with non-zero outputs"

@@ -94,8 +94,10 @@ CASES = [
     ("torque-limits-nan", "standing().torque_limits.set_limits(np.full(12, np.nan), np.ones(12))", "RAISED ValueError: wbid: torque limits need tau_min <= tau_max"),
     ("torque-limits-size", "standing().torque_limits.set_limits(np.zeros(3), np.ones(3))", "RAISED ValueError: wbid: tau_min has size 3, expected 12"),
     # infeasible problems: a failed Solution with zero outputs
-    ("infeasible-forces", "c = standing(); [c.contact(f).set_normal_force_bounds(1e5, 2e5) for f in FEET]; c.step(q, v)", "FAILED Infeasible"),
-    ("infeasible-joint-limits", "c = standing(joint_limits=wbid.JointLimitSettings(acceleration=True, velocity=True)); c.joint_limits.set_acceleration_limit(np.zeros(12)); x = v.copy(); x[6:] = 50.0; c.step(q, x)", "FAILED Infeasible"),
+    ("infeasible-forces", "c = standing(); [c.contact(f).set_normal_force_bounds(1e5, 2e5) for f in FEET]; c.step(q, v)", "COMMAND Relaxed"),
+    ("infeasible-joint-limits", "c = standing(joint_limits=wbid.JointLimitSettings(acceleration=True, velocity=True)); c.joint_limits.set_acceleration_limit(np.zeros(12)); x = v.copy(); x[6:] = 50.0; c.step(q, x)", "COMMAND Relaxed"),
+    ("infeasible-forces-no-relaxation", "s = wbid.RelaxationSettings(); s.enabled = False; c = standing(relaxation=s); [c.contact(f).set_normal_force_bounds(1e5, 2e5) for f in FEET]; c.step(q, v)", "FAILED Infeasible"),
+    ("infeasible-joint-limits-no-relaxation", "s = wbid.RelaxationSettings(); s.enabled = False; c = standing(relaxation=s, joint_limits=wbid.JointLimitSettings(acceleration=True, velocity=True)); c.joint_limits.set_acceleration_limit(np.zeros(12)); x = v.copy(); x[6:] = 50.0; c.step(q, x)", "FAILED Infeasible"),
     ("reference-nan-in-qp", "c = standing(); t = wbid.CoMTask(name='far', kp=1e308); c.add_task(t); t.set_reference(np.array([1e308, 0.0, 0.0])); c.step(q, v)", "FAILED NumericalError"),
     # misuse of the call order, lifetimes
     ("solve-before-update", "wbid.Controller(robot).solve()", "RAISED RuntimeError: wbid: call update(q, v) (or step) before solve()"),

@@ -83,7 +83,7 @@ def test_backends_agree_on_talos_standing():
     results = {}
     for formulation in ("full", "reduced"):
         for solver in wbid.available_solvers():
-            robot, ctrl, q, com = problems.talos_standing(formulation, solver, force_regularization=1e-5)
+            robot, ctrl, q, com = problems.talos_standing(formulation, solver, force_regularization=1.0)
             com.set_reference(ctrl.state.com + np.array([0.01, 0.02, -0.01]))
             sol = ctrl.step(q, np.zeros(robot.nv))
             assert sol.ok, sol.message

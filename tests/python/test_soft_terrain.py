@@ -107,7 +107,9 @@ def test_compliant_controller_beats_rigid_on_soft_ground_under_aggressive_sway(a
                                                                                variant):
     rigid, comp = aggressive_sway["rigid"], aggressive_sway[variant]
     print("\nrigid", rigid, f"\ncompliant {variant}", comp)
-    assert rigid["fell"]
+    # The rigid controller's QP fails (its relaxed problem then keeps the robot up, rolling
+    # and sliding); the compliant one's never does.
+    assert rigid["qp_failures"] > 0 and (rigid["fell"] or rigid["roll_std"] > 10 * comp["roll_std"])
     assert not comp["fell"] and comp["qp_failures"] == 0
     assert comp["com_err_rms"] < 0.5 * rigid["com_err_rms"]
     assert comp["base_z_ptp"] < 0.5 * rigid["base_z_ptp"]

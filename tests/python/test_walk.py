@@ -90,11 +90,15 @@ def test_walk_unloads_before_lift_off(hyq_walk):
         assert dtau[k - 1 : k + 2].max() < 0.02 * tau_max
 
 
-def test_walk_controller_sends_previous_torques_on_qp_failure():
+@pytest.mark.parametrize("relaxation", [True, False])
+def test_walk_controller_on_qp_failure(relaxation):
+    """Infeasible QP: a fresh command from the relaxed problem (within the effort limits), or,
+    with the relaxation off, the previous torques again."""
+    import wbid
     from wbid.sim import MujocoSim
 
     sim = MujocoSim("solo12")
-    wc = WalkController(sim.config, sim.urdf_text)
+    wc = WalkController(sim.config, sim.urdf_text, relaxation=relaxation)
     q, v = sim.state()
     wc.start(q, v)
     tau0, sol = wc.step(q, v)
@@ -105,7 +109,12 @@ def test_walk_controller_sends_previous_torques_on_qp_failure():
     tau1, sol = wc.step(q, v)
     assert not sol.ok
     assert wc.failures == 1
-    np.testing.assert_array_equal(tau1, tau0)
+    if relaxation:
+        assert sol.status == wbid.SolveStatus.Relaxed and wc.relaxed == 1 and wc.stale_max == 0
+        assert not np.array_equal(tau1, tau0) and np.all(np.abs(tau1) <= wc.effort_limit)
+    else:
+        np.testing.assert_array_equal(tau1, tau0)
+        assert wc.stale_max == 1
 
 
 def test_stand_balances_and_reports():

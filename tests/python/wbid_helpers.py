@@ -18,14 +18,14 @@ def pin_model(name: str) -> pin.Model:
     return pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer()) if free else pin.buildModelFromUrdf(path)
 
 
-def settings(formulation="reduced", solver="eiquadprog", acc_reg=1e-6, force_reg=1e-7, torque_limits=True,
+def settings(formulation="reduced", solver="eiquadprog", acc_reg=1e-6, force_reg=0.05, torque_limits=True,
              eliminate_contacts=True):
     return problems.settings(formulation, solver, acceleration_regularization=acc_reg,
                              force_regularization=force_reg, torque_limits=torque_limits,
                              eliminate_contacts=eliminate_contacts)
 
 
-def hyq_standing(formulation="reduced", solver="eiquadprog", n_feet=4, force_reg=1e-7, **kw):
+def hyq_standing(formulation="reduced", solver="eiquadprog", n_feet=4, force_reg=0.05, **kw):
     """HyQ with CoM, trunk orientation and posture tasks and point contacts at the feet."""
     return problems.hyq_standing(formulation, solver, n_feet, force_regularization=force_reg,
                                  **{_FIELDS.get(k, k): v for k, v in kw.items()})

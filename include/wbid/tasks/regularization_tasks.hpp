@@ -53,10 +53,19 @@ class AccelerationRegularization : public Task {
 
 enum class ForceWeighting { Identity, Matrix, MinimizeTorques };
 
+/// The robot's weight m |g| (N; the standard gravity if the model has none): the unit in which
+/// the force regularisation and the friction margin measure forces.
+double robot_weight(const RobotModel& robot);
+
+/// w ‖f / (m g)‖² (or the other weightings), with the forces in units of the robot's weight, so
+/// the weight w is dimensionless and compares with the tasks' weights (accelerations in m/s²):
+/// it lowers the CoM acceleration by ≈ w / (n_c g) for n_c feet sharing the weight, e.g.
+/// 2.5 mm/s² at w = 0.1 on four feet. It fixes the internal forces that the tasks leave free.
 class ForceRegularization : public Task {
  public:
   ForceRegularization(std::string name = "force_regularization", double weight = 1e-5);
-  /// Identity: ‖f‖². MinimizeTorques: ‖τ‖². Matrix: Σ f_iᵀ W f_i over contact points.
+  /// Identity: ‖f‖². MinimizeTorques: ‖τ‖² (torques per m g x 1 m). Matrix: Σ f_iᵀ W f_i over
+  /// contact points.
   void set_weighting(ForceWeighting weighting);
   /// Sets a symmetric positive semi-definite W (3x3, world axes) and selects Matrix.
   void set_matrix(const Matrix3d& W);

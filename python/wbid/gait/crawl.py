@@ -74,12 +74,16 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from .support import safe_com_target, support_polygon
-from .trajectories import quintic, smooth_ramp, swing_trajectory
+from .support import chebyshev_center, safe_com_target, support_polygon
+from .trajectories import (
+    QUINTIC_MAX_ACC, QuinticSegment, quintic, smooth_ramp, step_down_trajectory, swing_trajectory,
+)
 
 __all__ = ["CrawlParams", "Phase", "GaitReference", "CrawlPlanner", "PHASE_KINDS"]
 
 PHASE_KINDS = ("dwell", "com_shift", "unload", "swing", "load")
+#: peak CoM acceleration (m/s²) of the first com_shift after a push recovery (a slow restart)
+RECOVERY_MAX_ACC = 1.0
 
 
 @dataclass
@@ -215,6 +219,12 @@ class Phase:
     traj_duration : duration of the underlying trajectory; differs from
         ``t1 - t0`` only for a swing shortened/extended by a touchdown report.
     touchdown_time : swing only: reported touchdown time, if any.
+    com_segment : a re-planned CoM reference (:meth:`CrawlPlanner.recover`) that overrides
+        ``com_start`` / ``com_end`` while set; consecutive phases share it.
+    direct_swing : swing only: :func:`~wbid.gait.trajectories.step_down_trajectory` from
+        ``foot_start`` to ``foot_end`` (a recovery step put down from mid-air) instead of the
+        lift / apex / lower arc.
+    resume_step : recovery com_shift only: the step the plan resumes with after it.
     """
 
     kind: str
@@ -232,6 +242,9 @@ class Phase:
     foot_end: Optional[np.ndarray] = None
     traj_duration: float = 0.0
     touchdown_time: Optional[float] = None
+    com_segment: Optional[QuinticSegment] = None
+    direct_swing: bool = False
+    resume_step: Optional[int] = None
 
     @property
     def duration(self) -> float:
@@ -387,7 +400,10 @@ class CrawlPlanner:
         t = min(max(float(t), 0.0), self.duration)
         ph = self.phase_at(t)
         tau = t - ph.t0
-        if ph.kind == "com_shift":
+        if ph.com_segment is not None:
+            cp, cv, ca = ph.com_segment.at(t)
+            h, hv, ha = ph.heading_end, 0.0, 0.0
+        elif ph.kind == "com_shift":
             cp, cv, ca = quintic(ph.com_start, ph.com_end, ph.duration, tau)
             h, hv, ha = quintic(ph.heading_start, ph.heading_end, ph.duration, tau)
             h, hv, ha = float(h), float(hv), float(ha)
@@ -405,9 +421,13 @@ class CrawlPlanner:
             stance.discard(ph.foot)
             load[ph.foot] = 0.0
             swing_foot = ph.foot
-            swing_pos, swing_vel, swing_acc = swing_trajectory(
-                ph.foot_start, ph.foot_end, self.params.step_height, ph.traj_duration, tau
-            )
+            if ph.direct_swing:
+                swing_pos, swing_vel, swing_acc = step_down_trajectory(
+                    ph.foot_start, ph.foot_end, ph.traj_duration, tau)
+            else:
+                swing_pos, swing_vel, swing_acc = swing_trajectory(
+                    ph.foot_start, ph.foot_end, self.params.step_height, ph.traj_duration, tau
+                )
             targets[ph.foot] = ph.foot_end.copy()
         elif ph.kind == "load":
             load[ph.foot] = smooth_ramp(tau, ph.duration)
@@ -466,9 +486,84 @@ class CrawlPlanner:
         self._add(new_swing)
         feet = self._copy_feet(swing.footholds)
         feet[foot] = pos
-        t_next = self._add_load(float(t), swing, feet)
-        self._build(t_next, swing.step + 1, feet, swing.com_end.copy(), swing.heading_end)
+        self._after_swing(float(t), swing, feet)
         return True
+
+    def recover(self, t: float, com, com_vel, com_goal, settle_duration: float,
+                foot_position=None, foothold=None, touchdown_duration: float = 0.1) -> Phase:
+        """Re-plan from ``t`` after a disturbance (push recovery, :mod:`wbid.gait.push_recovery`).
+
+        The CoM reference becomes a :class:`QuinticSegment` from the measured ``com`` /
+        ``com_vel`` (so the CoM task does not fight the motion the push gave) to rest at
+        ``com_goal`` (xy; the height stays the plan's) in ``settle_duration`` s. If a foot is
+        swinging at ``t`` it is put down now: a direct swing from ``foot_position`` (where the
+        foot is) to ``foothold`` in ``touchdown_duration`` s, then its load phase (a recovery
+        swing already under way keeps its start and timing and is only re-aimed at
+        ``foothold``: restarting it would keep the foot in the air); otherwise
+        all feet stay in stance (an unloading foot is loaded again). The CoM segment spans those
+        phases plus a still "com_shift" phase up to its end; the following steps are then
+        re-planned from the new footholds and ``com_goal`` (a stance-phase reaction restarts the
+        interrupted step; the first com_shift after it is slowed, :meth:`_shift_duration`). The
+        heading reference is held. Returns the phase active at ``t``. Raises ``ValueError``
+        (the plan unchanged) if the new footholds leave no support triangle with
+        ``com_margin``, or at or after the plan's end.
+        """
+        t = float(t)
+        i = self._phase_index(t)
+        ph = self._phases[i]
+        if t >= self.duration:
+            raise ValueError(f"recover at t={t:.4f}: the plan ended at {self.duration:.4f}")
+        heading = self.reference(t).heading
+        goal = self._com3(np.asarray(com_goal, dtype=float).reshape(-1)[:2])
+        c0 = self._com3(np.asarray(com, dtype=float).reshape(-1)[:2])
+        v0 = np.asarray(com_vel, dtype=float).reshape(-1)[:3].copy()
+        v0[2] = 0.0  # the height reference stays constant
+        seg = QuinticSegment(t, float(settle_duration), c0, v0, np.zeros(3), goal)
+        saved = (list(self._phases), list(self._t0s))
+        try:
+            self._replan_from(t, i, ph, seg, heading, foot_position, foothold, touchdown_duration)
+        except ValueError:  # e.g. footholds too close for com_margin: the plan stays as it was
+            self._phases, self._t0s = saved
+            raise
+        return self.phase_at(t)
+
+    def _replan_from(self, t, i, ph, seg, heading, foot_position, foothold, touchdown_duration) -> None:
+        """:meth:`recover`'s re-plan: phases from index ``i`` (``ph``, active at ``t``) replaced."""
+        c0, goal = seg.at(t)[0], seg.p1
+        del self._phases[i:]
+        del self._t0s[i:]
+        retarget = ph.kind == "swing" and ph.direct_swing
+        if t > ph.t0 and not retarget:  # keep the part already run (logs, touchdown bookkeeping)
+            self._add(dataclasses.replace(ph, t1=t))
+        still = dict(com_start=c0, com_end=goal.copy(), heading_start=heading, heading_end=heading,
+                     com_segment=seg)
+        feet = self._copy_feet(ph.footholds)
+        if ph.kind == "swing":
+            if foot_position is None or foothold is None:
+                raise ValueError("recover during a swing needs foot_position and foothold")
+            end = np.asarray(foothold, dtype=float).reshape(3).copy()
+            if retarget:
+                swing = dataclasses.replace(ph, foot_end=end, **still)
+            else:
+                swing = Phase("swing", t, t + float(touchdown_duration), foot=ph.foot, step=ph.step,
+                              cycle=ph.cycle, footholds=feet,
+                              foot_start=np.asarray(foot_position, dtype=float).reshape(3).copy(),
+                              foot_end=end, traj_duration=float(touchdown_duration),
+                              direct_swing=True, **still)
+            self._add(swing)
+            after = self._copy_feet(feet)
+            after[ph.foot] = swing.foot_end.copy()
+            self._after_swing(swing.t1, swing, after)
+        else:
+            if ph.resume_step is not None:
+                resume = ph.resume_step
+            elif ph.step >= 0:  # a load phase has its step done; com_shift / unload restart it
+                resume = ph.step + 1 if ph.kind == "load" else ph.step
+            else:  # initial dwell, or the final re-centering / dwell
+                resume = 0 if i == 0 and ph.kind == "dwell" and self.n_steps > 0 else self.n_steps
+            self._add(Phase("com_shift", t, seg.t1, step=ph.step, cycle=ph.cycle, footholds=feet,
+                            resume_step=resume, **still))
+            self._build(seg.t1, resume, feet, goal, heading, recovering=True)
 
     # ---------------------------------------------------------------- internal
 
@@ -485,6 +580,20 @@ class CrawlPlanner:
             self._t0s.append(ph.t0)
         return ph.t1
 
+    def _after_swing(self, t: float, swing: Phase, feet: dict) -> None:
+        """Load phase from ``t``, then (a recovery swing) the rest of its CoM segment, then the
+        steps after ``swing``'s, from ``feet``."""
+        t = self._add_load(t, swing, feet)
+        seg = swing.com_segment
+        if seg is not None and seg.t1 > t:
+            t = self._add(Phase("com_shift", t, seg.t1, step=swing.step, cycle=swing.cycle,
+                                com_start=swing.com_start, com_end=seg.p1.copy(),
+                                heading_start=swing.heading_end, heading_end=swing.heading_end,
+                                footholds=self._copy_feet(feet), com_segment=seg,
+                                resume_step=swing.step + 1))
+        com = seg.p1 if seg is not None else swing.com_end
+        self._build(t, swing.step + 1, feet, com.copy(), swing.heading_end, recovering=seg is not None)
+
     def _add_load(self, t: float, swing: Phase, feet: dict) -> float:
         return self._add(
             Phase(
@@ -499,15 +608,31 @@ class CrawlPlanner:
                 heading_start=swing.heading_end,
                 heading_end=swing.heading_end,
                 footholds=self._copy_feet(feet),
+                com_segment=swing.com_segment,
             )
         )
 
     def _com3(self, xy) -> np.ndarray:
         return np.array([xy[0], xy[1], self.initial_com[2]])
 
-    def _build(self, t: float, s0: int, feet: dict, com: np.ndarray, heading: float) -> None:
-        """Append the phases of steps ``s0 ..`` plus the final phases."""
+    def _shift_duration(self, start, goal, recovering: bool) -> float:
+        """The com_shift duration: the planned one, or, for the first shift after a push
+        recovery (the CoM may be far from the gait's targets), long enough that the quintic's
+        peak acceleration stays below :data:`RECOVERY_MAX_ACC`."""
+        T = self.params.com_shift_duration
+        if recovering:
+            d = float(np.linalg.norm(np.asarray(goal)[:2] - np.asarray(start)[:2]))
+            T = max(T, math.sqrt(QUINTIC_MAX_ACC * d / RECOVERY_MAX_ACC))
+        return T
+
+    def _build(self, t: float, s0: int, feet: dict, com: np.ndarray, heading: float,
+               recovering: bool = False) -> None:
+        """Append the phases of steps ``s0 ..`` plus the final phases (``recovering``: after a
+        push recovery, see :meth:`_shift_duration`; its footholds may be far from the nominal
+        ones, so a support triangle too small for ``com_margin`` gets half its inradius instead
+        of failing the walk)."""
         p = self.params
+        tolerant = recovering
         nf = len(self.foot_names)
         feet = self._copy_feet(feet)
         com = self._com3(com)
@@ -524,7 +649,10 @@ class CrawlPlanner:
             preferred = self._centroid(after) + _rot(heading_goal - self.initial_heading) @ self._offset0
             stance_xy = [feet[n][:2] for n in self.foot_names if n != foot]
             try:
-                goal = self._com3(safe_com_target(stance_xy, preferred, p.com_margin))
+                margin = p.com_margin
+                if tolerant:
+                    margin = min(margin, 0.5 * chebyshev_center(stance_xy)[1])
+                goal = self._com3(safe_com_target(stance_xy, preferred, margin))
             except ValueError as e:
                 raise ValueError(f"step {s} (foot {foot}): {e}") from e
 
@@ -533,7 +661,7 @@ class CrawlPlanner:
                 Phase(
                     "com_shift",
                     t,
-                    t + p.com_shift_duration,
+                    t + self._shift_duration(com, goal, recovering),
                     com_start=com.copy(),
                     com_end=goal.copy(),
                     heading_start=heading,
@@ -541,6 +669,7 @@ class CrawlPlanner:
                     **common,
                 )
             )
+            recovering = False
             com, heading = goal, heading_goal
             still = dict(com_start=com.copy(), com_end=com.copy(), heading_start=heading, heading_end=heading)
             t = self._add(Phase("unload", t, t + p.unload_duration, foot=foot, **still, **common))
@@ -567,7 +696,7 @@ class CrawlPlanner:
             Phase(
                 "com_shift",
                 t,
-                t + p.com_shift_duration,
+                t + self._shift_duration(com, goal, recovering),
                 com_start=com.copy(),
                 com_end=goal.copy(),
                 heading_start=heading,

@@ -27,6 +27,8 @@ __all__ = [
     "quintic",
     "swing_trajectory",
     "smooth_ramp",
+    "QuinticSegment",
+    "step_down_trajectory",
 ]
 
 #: max of ds/dtau for the quintic time scaling
@@ -123,3 +125,65 @@ def smooth_ramp(t: float, T: float) -> float:
     if T <= 0.0:
         return 1.0 if t >= 0.0 else 0.0
     return min(max(quintic_profile(t / T)[0], 0.0), 1.0)
+
+
+class QuinticSegment:
+    """Quintic from ``(p0, v0, a0)`` at time ``t0`` to ``(p1, 0, 0)`` at ``t0 + T`` (vectors).
+
+    Unlike :func:`quintic` it may start moving: a re-planned CoM reference starts from the
+    measured CoM position and velocity (no jump for the PD to fight) and comes to rest at
+    ``p1``. :meth:`at` clamps: before ``t0`` it is ``p0``'s polynomial start, after the end
+    ``p1`` at rest.
+    """
+
+    def __init__(self, t0: float, T: float, p0, v0, a0, p1):
+        if not T > 0.0:
+            raise ValueError(f"QuinticSegment: duration must be > 0, got {T}")
+        self.t0, self.T = float(t0), float(T)
+        p0, v0, a0, p1 = (np.asarray(x, dtype=float) for x in (p0, v0, a0, p1))
+        d = p1 - p0
+        # coefficients of p0 + v0 t + a0/2 t^2 + c3 t^3 + c4 t^4 + c5 t^5 with p(T) = p1,
+        # p'(T) = p''(T) = 0 (the standard closed form of the quintic boundary-value problem)
+        self._c = (p0, v0, 0.5 * a0,
+                   (20.0 * d - 12.0 * v0 * T - 3.0 * a0 * T**2) / (2.0 * T**3),
+                   (-30.0 * d + 16.0 * v0 * T + 3.0 * a0 * T**2) / (2.0 * T**4),
+                   (12.0 * d - 6.0 * v0 * T - a0 * T**2) / (2.0 * T**5))
+        self.p1 = p1.copy()
+
+    @property
+    def t1(self) -> float:
+        return self.t0 + self.T
+
+    def at(self, t: float):
+        """``(p, v, a)`` at time ``t`` (clamped to ``[t0, t0 + T]``; at rest after)."""
+        if t >= self.t1:
+            z = np.zeros_like(self.p1)
+            return self.p1.copy(), z, z.copy()
+        s = max(float(t) - self.t0, 0.0)
+        c = self._c
+        p = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
+        v = c[1] + s * (2 * c[2] + s * (3 * c[3] + s * (4 * c[4] + s * 5 * c[5])))
+        a = 2 * c[2] + s * (6 * c[3] + s * (12 * c[4] + s * 20 * c[5]))
+        return p, v, a
+
+
+#: fraction of a step-down during which the foot keeps its height (moves sideways first)
+STEP_DOWN_HOLD = 0.4
+
+
+def step_down_trajectory(p0, p1, T: float, t: float, hold: float = STEP_DOWN_HOLD):
+    """A foot put down from mid-air (a recovery step): x / y rest-to-rest quintic over ``T``;
+    z held at ``p0[2]`` for ``hold · T``, then a quintic down to ``p1[2]``. Holding the height
+    first keeps the foot from touching down short of ``p1`` when the foothold is moved
+    outwards late (the foothold of a push recovery is re-aimed while the push lasts).
+    Returns ``(p, v, a)`` as 3-vectors; ``t`` clamped to [0, T]."""
+    if not T > 0.0 or not 0.0 <= hold < 1.0:
+        raise ValueError(f"step_down_trajectory: need T > 0 and 0 <= hold < 1, got {T}, {hold}")
+    p0 = np.asarray(p0, dtype=float).reshape(3)
+    p1 = np.asarray(p1, dtype=float).reshape(3)
+    t = min(max(float(t), 0.0), T)
+    pos, vel, acc = np.empty(3), np.empty(3), np.empty(3)
+    pos[:2], vel[:2], acc[:2] = quintic(p0[:2], p1[:2], T, t)
+    z, vz, az = quintic(p0[2], p1[2], (1.0 - hold) * T, t - hold * T)
+    pos[2], vel[2], acc[2] = z, vz, az
+    return pos, vel, acc

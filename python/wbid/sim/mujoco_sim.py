@@ -148,6 +148,15 @@ class MujocoSim:
         """World position of each foot frame (sphere centre), from the MuJoCo sites."""
         return {f: self.data.site_xpos[s].copy() for f, s in self._foot_site.items()}
 
+    def foot_angular_velocities(self) -> np.ndarray:
+        """(n_feet, 3) world angular velocity of each foot (its site's body), in foot_frames order."""
+        out = np.zeros((len(self.foot_frames), 3))
+        res = np.zeros(6)
+        for k, f in enumerate(self.foot_frames):
+            mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._foot_site[f], res, 0)
+            out[k] = res[:3]
+        return out
+
     def _contact_force(self, i: int) -> tuple[float, np.ndarray]:
         """(normal force, force exerted by geom1 on geom2 in the world frame) of contact i.
 

@@ -1,0 +1,157 @@
+"""Fault campaigns (wbid.campaign): bisection, spec errors, and a short real campaign run on a
+local two-worker Dask cluster and on a process pool, which must give identical results."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from wbid.campaign import CaseOutcome, SpecError, bisect_boundary, parse_spec, run_campaign
+from wbid.campaign.bisection import expected_cases
+
+
+def threshold(seed: int) -> float:
+    """Synthetic survival boundary of a seed (N)."""
+    return 137.0 + 41.0 * seed
+
+
+def fake_runner(case) -> CaseOutcome:
+    """Survives iff the magnitude is below the seed's threshold (harder up) or above it
+    (friction, harder down: survives iff μ > 0.1 × (1 + seed))."""
+    if case.kind == "friction":
+        ok = case.magnitude > 0.1 * (1 + case.seed)
+    else:
+        ok = case.magnitude < threshold(case.seed)
+    return CaseOutcome(case, ok, {"fell": not ok}, [], [])
+
+
+@pytest.mark.parametrize("seed", [0, 3, 7])
+def test_bisection_converges_to_the_threshold(seed):
+    calls = []
+
+    def survives(x):
+        calls.append(x)
+        return x < threshold(seed)
+
+    r = bisect_boundary(survives, 0.0, 1000.0, 5.0)
+    assert r.censored is None
+    assert r.boundary < threshold(seed) <= r.failed
+    assert r.failed - r.boundary <= 5.0 + 1e-9
+    assert r.n_cases == len(calls) == expected_cases(0.0, 1000.0, 5.0) == 2 + 8
+
+
+def test_bisection_harder_down_and_censored_ends():
+    r = bisect_boundary(lambda mu: mu > 0.33, 0.05, 1.0, 0.01, harder="down")
+    assert r.boundary > 0.33 >= r.failed and r.boundary - r.failed <= 0.01 + 1e-12
+    above = bisect_boundary(lambda x: True, 0.0, 10.0, 1.0)
+    assert (above.boundary, above.censored, above.n_cases) == (10.0, "above", 1)
+    below = bisect_boundary(lambda x: False, 0.0, 10.0, 1.0)
+    assert (below.boundary, below.failed, below.censored, below.n_cases) == (None, 0.0, "below", 2)
+
+
+def _spec(**scenarios):
+    data = {"campaign": {"name": "t", "robot": "hyq", "distance": 0.15, "seeds": 3}, "scenarios": scenarios}
+    return parse_spec(data, "t.toml")
+
+
+def test_campaign_with_an_injected_runner(tmp_path):
+    spec = _spec(
+        push={"kind": "push", "direction": "left", "time": 0.5, "jitter_time": 0.01, "bisect": {"low": 0, "high": 500, "tolerance": 2},
+              "goal": 150},
+        friction={"kind": "friction", "magnitudes": [1.0, 0.5, 0.25, 0.15], "goal": 0.25},
+    )
+    result = run_campaign(spec, tmp_path, serial=True, runner=fake_runner)
+    push, friction = result.scenarios
+    assert [s.seed for s in push.seeds] == [0, 1, 2]
+    for s in push.seeds:
+        assert s.boundary < threshold(s.seed) <= s.failed and s.failed - s.boundary <= 2 + 1e-9
+    assert push.n_cases == 3 * expected_cases(0, 500, 2)
+    assert math.isclose(push.median, push.seeds[1].boundary)
+    assert push.goal_met is False  # seed 0's boundary ≈ 137 < 150
+    # friction has nothing random: one seed; boundary 0.15 survived (> 0.1)
+    assert [s.seed for s in friction.seeds] == [0] and friction.seeds[0].boundary == 0.15
+    assert friction.seeds[0].censored == "above" and friction.goal_met is True
+    assert result.failed_goals and "push" in result.failed_goals[0]
+    table = json.loads((tmp_path / "survival.json").read_text())
+    assert table["scenarios"][0]["cases"] == push.n_cases
+    assert (tmp_path / "boundaries.png").stat().st_size > 1000
+    assert len(list((tmp_path / "failures" / "push").glob("*.json"))) == sum(
+        1 for o in push.outcomes if not o.survived)
+    assert "| push | push | N | up |" in (tmp_path / "survival.md").read_text()
+
+
+@pytest.mark.parametrize("scenarios, message", [
+    ({"p": {"kind": "push", "direction": "left", "time": 0.5, "magnitudes": [1], "duraton": 0.1}}, "scenarios.p.duraton: unknown key"),
+    ({"p": {"kind": "push", "direction": "left", "time": 0.5, "magnitudes": [1], "duration": -1}}, "scenarios.p.duration: must be > 0"),
+    ({"p": {"kind": "shove", "magnitudes": [1]}}, "scenarios.p.kind: one of push"),
+    ({"p": {"kind": "push", "foot": "lh_foot", "phase": 0.5, "magnitudes": [1], "swing_index": 3}},
+     "scenarios.p.swing_index: the walk has 1 swing"),
+    ({"p": {"kind": "push", "foot": "xx_foot", "phase": 0.5, "magnitudes": [1]}}, "scenarios.p.foot: 'xx_foot'"),
+    ({"p": {"kind": "push", "direction": "left", "time": 99.0, "magnitudes": [1]}}, "scenarios.p.time: 99.0 s"),
+    ({"p": {"kind": "friction", "magnitudes": [0.5, -1]}}, "scenarios.p.magnitudes: must be > 0"),
+    ({"p": {"kind": "friction", "bisect": {"low": 0.5, "high": 0.1, "tolerance": 0.1}}}, "low must be < high"),
+    ({"p": {"kind": "friction", "magnitudes": [1], "bisect": {"low": 0.1, "high": 1, "tolerance": 0.1}}},
+     "exactly one of 'magnitudes'"),
+    ({"p": {"kind": "latency", "magnitudes": [0.01], "seeds": 0}}, "scenarios.p.seeds: at least 1 seed"),
+])
+def test_spec_errors_name_the_key(scenarios, message):
+    with pytest.raises(SpecError, match=message.replace("(", r"\(").replace(".", r"\.")):
+        _spec(**scenarios)
+
+
+def test_spec_errors_in_the_campaign_table():
+    with pytest.raises(SpecError, match=r"campaign\.survival: 'no_fall' or 'checks'"):
+        parse_spec({"campaign": {"survival": "alive"}, "scenarios": {"f": {"kind": "friction", "magnitudes": [1]}}})
+    with pytest.raises(SpecError, match=r"campaign\.gait\.swing_time: unknown key"):
+        parse_spec({"campaign": {"gait": {"swing_time": 1}}, "scenarios": {"f": {"kind": "friction", "magnitudes": [1]}}})
+
+
+def test_cli_bad_spec_exit_code(tmp_path, capsys):
+    from wbid.cli import main
+
+    spec = tmp_path / "bad.toml"
+    spec.write_text('[campaign]\nrobot = "hyq"\n[scenarios.f]\nkind = "friction"\nmagnitudes = ["x"]\n')
+    assert main(["campaign", str(spec), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "scenarios.f.magnitudes: must be a finite number" in err and err.count("\n") == 1
+
+
+# A real campaign, kept tiny: one fast crawl cycle (≈ 3.2 s simulated), a push towards the lifted
+# hind foot at mid-swing bisected over [600, 1800] N in 3 cases (HyQ survives 800 N for 0.1 s and
+# falls at 1600 N), two seeds; a floor-friction case at μ 0.1 (one seed: nothing random).
+REAL = {
+    "campaign": {"name": "e2e", "robot": "hyq", "distance": 0.15, "seeds": 2,
+                 "gait": {"swing_duration": 0.25, "com_shift_duration": 0.25, "unload_duration": 0.05,
+                          "load_duration": 0.05}},
+    "scenarios": {
+        "push": {"kind": "push", "foot": "lh_foot", "phase": 0.5, "direction": "towards_foot",
+                 "duration": 0.1, "jitter_time": 0.02, "jitter_angle": 10.0,
+                 "bisect": {"low": 600.0, "high": 1800.0, "tolerance": 600.0}},
+        "friction": {"kind": "friction", "magnitudes": [0.1]},
+    },
+}
+
+
+def test_real_campaign_dask_and_process_pool_agree(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    spec = parse_spec(REAL, "e2e.toml")
+    pool = run_campaign(spec, tmp_path / "pool", workers=2)
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        dask = run_campaign(spec, tmp_path / "dask", scheduler=cluster.scheduler_address)
+    assert pool.table() == dask.table()
+    assert [o.to_dict() for r in pool.scenarios for o in r.outcomes] == \
+        [o.to_dict() for r in dask.scenarios for o in r.outcomes]
+    assert (tmp_path / "pool" / "survival.json").read_text() == (tmp_path / "dask" / "survival.json").read_text()
+    push, friction = pool.scenarios
+    assert not pool.errors
+    assert push.n_cases == 2 * 3 and friction.n_cases == 1
+    for s in push.seeds:  # the push fired during the first swing of lh_foot, at ≈ mid-swing
+        assert s.boundary == 600.0 or s.boundary == 1200.0
+    for o in push.outcomes:
+        (rec,) = o.records
+        assert rec["triggered"] and 0.89 <= rec["start_time"] <= 0.95, rec
+        assert rec["force"][1] > 0.9 * o.case.magnitude  # lh_foot is on the left: +y at heading 0
+    assert {o.case.magnitude for o in push.outcomes if not o.survived} >= {1800.0}
