@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 import pathlib
 import time
-from collections import deque
 from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
@@ -25,6 +24,7 @@ from .robots import ControllerGains, RobotConfig, load_config, reference_configu
 from .stand import _make_sim, fall_reason, run_stand, settled_configuration
 from .walk_controller import GRAVITY, WalkController, joint_damping
 from .walk_log import WalkLog, log_every, walk_log_shapes
+from .walk_loop import CommandPath, com_offset_profile, progress_bar, tick_row
 from .walk_metrics import WalkMetrics
 from .walk_results import StandResult, WalkResult, _config_checks, _walk_summary, format_summary
 
@@ -45,6 +45,32 @@ __all__ = [
 _METRIC_INPUTS = ("t", "com", "com_ref", "base_pos", "base_rpy", "feet", "foot_omega", "swing_foot",
                   "swing_ref", "stance", "load", "contact", "forces", "ctrl_forces", "tau", "qp_ok",
                   "step_time")
+
+
+def _check_arguments(distance, steps, plot, video, control_rate, latency, estimator, sensors, max_time):
+    """Bad arguments fail here, not after minutes of simulation. Returns the estimator
+    ("ekf" when only ``sensors`` is given)."""
+    from .validation import check_output_path
+
+    if distance is not None and not math.isfinite(distance):
+        raise ValueError(f"distance must be finite, got {distance!r}")
+    if steps is not None and (int(steps) != steps or steps < 0):
+        raise ValueError(f"steps must be an integer >= 0, got {steps!r}")
+    if plot is not None:
+        check_output_path(plot, None, "plot")
+    if video is not None:
+        check_output_path(video, None, "video")
+    if control_rate is not None and not (math.isfinite(control_rate) and control_rate > 0):
+        raise ValueError(f"control_rate must be a positive number of Hz, got {control_rate!r}")
+    if not (math.isfinite(latency) and latency >= 0):
+        raise ValueError(f"latency must be >= 0 s, got {latency!r}")
+    if sensors is not None and estimator is None:
+        estimator = "ekf"
+    if estimator not in (None, "ekf"):
+        raise ValueError(f"estimator must be None (true state) or 'ekf', got {estimator!r}")
+    if max_time is not None and not (math.isfinite(max_time) and max_time >= 0):
+        raise ValueError(f"max_time must be >= 0 s, got {max_time!r}")
+    return estimator
 
 
 def _walk_end(planner, max_time: Optional[float]) -> float:
@@ -173,28 +199,8 @@ def run_walk(
     and FileNotFoundError / PermissionError when ``plot`` or ``video`` cannot be written, before
     simulating.
     """
-    from .sim.conversions import base_rpy
-    from .validation import check_output_path
-
-    # Bad arguments fail here, not after minutes of simulation.
-    if distance is not None and not math.isfinite(distance):
-        raise ValueError(f"distance must be finite, got {distance!r}")
-    if steps is not None and (int(steps) != steps or steps < 0):
-        raise ValueError(f"steps must be an integer >= 0, got {steps!r}")
-    if plot is not None:
-        check_output_path(plot, None, "plot")
-    if video is not None:
-        check_output_path(video, None, "video")
-    if control_rate is not None and not (math.isfinite(control_rate) and control_rate > 0):
-        raise ValueError(f"control_rate must be a positive number of Hz, got {control_rate!r}")
-    if not (math.isfinite(latency) and latency >= 0):
-        raise ValueError(f"latency must be >= 0 s, got {latency!r}")
-    if sensors is not None and estimator is None:
-        estimator = "ekf"
-    if estimator not in (None, "ekf"):
-        raise ValueError(f"estimator must be None (true state) or 'ekf', got {estimator!r}")
-    if max_time is not None and not (math.isfinite(max_time) and max_time >= 0):
-        raise ValueError(f"max_time must be >= 0 s, got {max_time!r}")
+    estimator = _check_arguments(distance, steps, plot, video, control_rate, latency, estimator, sensors,
+                                 max_time)
     config = load_config(config_name) if isinstance(config_name, str) else config_name
     sim = _make_sim(config, sim)
     ckw = dict(formulation=formulation, solver=solver, com_level=com_level, gains=gains,
@@ -202,9 +208,7 @@ def run_walk(
     q0 = settled_configuration(sim, config, controller_factory=controller_factory, **ckw) if settled_start else reference_configuration(config, sim.pin_model)
     sim.reset(q0)
     dt = sim.timestep
-    period = max(1, int(round(1.0 / (control_rate * dt)))) if control_rate is not None else 1
-    delay = int(round(latency / dt))
-    pending: deque = deque()  # commands in flight (latency)
+    path = CommandPath(dt, control_rate, latency)
 
     wc = (controller_factory or WalkController)(config, sim.urdf_text, **ckw)
     feet_names = wc.feet
@@ -228,26 +232,14 @@ def run_walk(
     params = crawl_params(config, distance=distance, cycles=cycles, **overrides)
     planner = CrawlPlanner(feet_names, feet0, com0, params)
     params = planner.params
-    # --- push recovery (wbid.gait.push_recovery): detector + step adjustment + re-plan ---
     from .gait.push_recovery import PushRecovery, controller_state
 
-    recovery = PushRecovery(planner) if push_recovery else None
-    # --- end push recovery ---
+    recovery = PushRecovery(planner) if push_recovery else None  # detector, step adjustment, re-plan
 
     # The CoM height target may be offset from the standing one (config.base_height_offset):
     # it is reached smoothly during the initial dwell.
     dz = float(config.base_height_offset)
-    t_dz = max(params.initial_dwell_duration, 1e-3)
-
-    def com_offset(t):
-        if dz == 0.0:
-            return None
-        tau = min(max(t, 0.0), t_dz)
-        from .gait import quintic
-
-        p, vv, a = quintic(0.0, dz, t_dz, tau)
-        e = np.array([0.0, 0.0, 1.0])
-        return e * float(p), e * float(vv), e * float(a)
+    com_offset = com_offset_profile(dz, params.initial_dwell_duration)
 
     n_ticks = int(round(_walk_end(planner, max_time) / dt))  # as planned now
     nominal_height = sim.base_height()
@@ -258,23 +250,13 @@ def run_walk(
 
         recorder = VideoRecorder(sim, video, **(video_options or {}))
 
-    bar = None
-    if progress:
-        try:
-            from tqdm import tqdm
-
-            bar = tqdm(total=n_ticks, desc=f"{config.name} walk", unit="tick", mininterval=0.5,
-                       smoothing=0.05)
-        except ImportError:  # pragma: no cover
-            bar = None
-
+    bar = progress_bar(progress, n_ticks, config.name)
     shapes = walk_log_shapes(nfeet, wc.robot.na)
     log = WalkLog(n_ticks, shapes, log_every(n_ticks, max_log_rows))
     metrics = WalkMetrics(nfeet, wc.robot.effort_limit, float(config.foot_radius), dt,
                           wc.mass * GRAVITY, _config_checks(config).torque_saturation, n_ticks)
     support, support_t = [], []
     last_phase = None
-    foot_index = {f: i for i, f in enumerate(feet_names)}
     touchdowns = []
     fell = False
     why = ""  # the fall's reason
@@ -293,46 +275,29 @@ def run_walk(
             touching = ({f: c[0] for f, c in contacts.items()} if source is None else source.contacts)
             feet_pos = sim.foot_positions()
 
-            # early touchdown detected by the simulator during the second half of the swing
+            # early touchdown (the sim's contact, or the estimated one) in the second half of the swing
             ph = ref.phase
             if (early_touchdown and ph.kind == "swing" and ref.swing_foot is not None
                     and tp - ph.t0 > 0.5 * ph.duration and touching[ref.swing_foot]):
-                if planner.touchdown(ref.swing_foot, tp, feet_pos[ref.swing_foot]):
+                foot = ref.swing_foot  # where the controller believes it is, with an estimator
+                at = (feet_pos[foot] if source is None
+                      else np.array(wc.ctrl.state.frame_position(wc.foot_ids[foot])))
+                if planner.touchdown(foot, tp, at):
                     touchdowns.append((tp, ref.swing_foot, tp - ph.t0 - ph.duration))
                     ref = planner.reference(tp)
-            # --- push recovery: capture point from the controller's state; may re-plan ---
-            if recovery is not None and tick % period == 0:
+            if recovery is not None and path.due(tick):  # capture point from the controller's state
                 ref = recovery.update(tp, ref, *controller_state(wc)) or ref
-            # --- end push recovery ---
             if ref.phase is not last_phase:
                 last_phase = ref.phase
                 support.append(np.array(ref.support_polygon))
                 support_t.append(tp)
 
-            if tick % period == 0:
+            if path.due(tick):
                 command, sol = wc.control(q, v, ref, com_offset(tp))
-            pending.append(command)
-            tau = pending.popleft() if len(pending) > delay else pending[0]
-
+            tau = path.send(command)
             q_true = q if source is None else sim.state()[0]  # metrics: the plant's truth
             cref = ref.com_pos if dz == 0.0 else ref.com_pos + com_offset(tp)[0]
-            swinging = ref.swing_foot is not None and wc.in_swing(ref.swing_foot)
-            cf = wc.ctrl.contact_forces() if sol.has_command else {}
-            row = dict(
-                t=tp, com_ref=np.array(cref), base_pos=q_true[:3].copy(), base_rpy=base_rpy(q_true),
-                feet=np.array([feet_pos[f] for f in feet_names]),
-                foot_omega=sim.foot_angular_velocities(),
-                # the swing task's reference (planner + lift-off offset)
-                swing_ref=(np.array(wc.swing_tasks[ref.swing_foot].position_reference) if swinging
-                           else np.full(3, np.nan)),
-                swing_foot=foot_index[ref.swing_foot] if ref.swing_foot is not None else -1,
-                stance=np.array([f in ref.stance for f in feet_names]),
-                load=np.array([ref.load[f] for f in feet_names]),
-                contact=np.array([contacts[f][0] for f in feet_names]),
-                forces=np.array([contacts[f][1] for f in feet_names]),
-                ctrl_forces=np.array([cf.get(f, np.zeros(3)) for f in feet_names]),
-                tau=tau, qp_ok=bool(sol.ok), step_time=float(sol.timings.total),
-            )
+            row = tick_row(sim, wc, ref, q_true, cref, contacts, feet_pos, tau, sol)
 
             for d in disturbances:
                 d.apply(sim, tp, ref)
@@ -375,7 +340,7 @@ def run_walk(
         err = float(np.linalg.norm(q_est[:2] - q_true[:2]))
         summary["estimate_error_xy"] = err
         summary["estimate_drift_fraction"] = err / max(abs(summary["distance"]), 1e-9)
-    if recovery is not None:  # --- push recovery's summary keys ---
+    if recovery is not None:
         summary.update(recovery.summary())
     result = WalkResult(
         robot=config.name, formulation=str(formulation), solver=wc.settings.solver, com_level=com_level,

@@ -65,6 +65,8 @@ CASES = [
     ("frame-velocity-size", "wbid.FrameTask(robot, 'trunk').set_reference(np.zeros(3), np.eye(3), np.zeros(3))", "RAISED TypeError: wbid: velocity must be 6 floats"),
     ("posture-reference-size", "wbid.PostureTask(robot).set_reference(np.zeros(3))", "RAISED ValueError: wbid: posture reference q has size 3"),
     ("posture-configuration-short", "wbid.PostureTask(robot).set_reference_from_configuration(q[:4])", "RAISED ValueError: wbid: the configuration has size 4"),
+    ("relaxation-weight-nan", "s = wbid.RelaxationSettings(); s.contact_weight = float('nan'); standing(relaxation=s)", "RAISED ValueError: wbid: relaxation weights and damping must be finite and >= 0"),
+    ("friction-margin-negative", "standing(friction_margin=-1.0)", "RAISED ValueError: wbid: task 'friction_margin': the weight must be finite and >= 0"),
     ("force-regularization-negative", "standing(force_regularization=-1.0)", "RAISED ValueError: wbid: task 'force_regularization': the weight must be finite and >= 0"),
     ("force-matrix-nan", "standing().force_regularization.set_matrix(np.full((3, 3), np.nan))", "RAISED ValueError: wbid: the force weighting matrix must be finite"),
     ("force-matrix-indefinite", "standing().force_regularization.set_matrix(-np.eye(3))", "RAISED ValueError: wbid: the force weighting matrix must be positive semi-definite"),

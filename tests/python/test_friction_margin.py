@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-import wbid
 from wbid import problems
 from wbid.problems import HYQ_FEET
 

@@ -592,7 +592,8 @@ class CrawlPlanner:
                                 footholds=self._copy_feet(feet), com_segment=seg,
                                 resume_step=swing.step + 1))
         com = seg.p1 if seg is not None else swing.com_end
-        self._build(t, swing.step + 1, feet, com.copy(), swing.heading_end, recovering=seg is not None)
+        self._build(t, swing.step + 1, feet, com.copy(), swing.heading_end, recovering=seg is not None,
+                    tolerant=True)
 
     def _add_load(self, t: float, swing: Phase, feet: dict) -> float:
         return self._add(
@@ -626,13 +627,14 @@ class CrawlPlanner:
         return T
 
     def _build(self, t: float, s0: int, feet: dict, com: np.ndarray, heading: float,
-               recovering: bool = False) -> None:
+               recovering: bool = False, tolerant: bool = False) -> None:
         """Append the phases of steps ``s0 ..`` plus the final phases (``recovering``: after a
-        push recovery, see :meth:`_shift_duration`; its footholds may be far from the nominal
-        ones, so a support triangle too small for ``com_margin`` gets half its inradius instead
-        of failing the walk)."""
+        push recovery, see :meth:`_shift_duration`). ``tolerant`` (a re-plan during the walk,
+        e.g. after a push or an early touchdown: the footholds may be far from the nominal
+        ones): a support triangle too small for ``com_margin`` gets half its inradius instead
+        of failing the walk; the first plan stays strict (a bad gait is the user's error)."""
         p = self.params
-        tolerant = recovering
+        tolerant = tolerant or recovering
         nf = len(self.foot_names)
         feet = self._copy_feet(feet)
         com = self._com3(com)

@@ -179,6 +179,8 @@ class PushRecovery:
         p = self.params
         com, com_vel = np.asarray(com, float), np.asarray(com_vel, float)
         ground = np.mean([ref.foot_targets[f][2] for f in ref.stance]) if ref.stance else 0.0
+        if not float(com[2]) - float(ground) > 0.05:  # the trunk is on the ground: no step helps
+            return None
         w = omega0(float(com[2]) - float(ground), self.gravity)
         xi = capture_point(com, com_vel, w)
         self._history.append((float(t), xi))
