@@ -189,10 +189,16 @@ def run_walk(
         (includes the rolling of a spherical foot); contact_slip_max: the same with the rolling
         removed (the actual sliding of the touching point);
         stance_contact_lost_ticks: ticks where a fully loaded planned-stance foot had no
-        contact; early_touchdowns; qp_failures; step_time_{median,p99}_us (``sol.timings.total``
-        of the solved ticks; wall time, so it depends on the machine's load);
+        contact; friction_used_max / sim_friction_used_max: largest |f_t|/f_n of the loaded feet
+        (f_n >= 5 % of the weight), the controller's / MuJoCo's forces; torque_jump_max: largest
+        tick-to-tick change of a sent torque (N m); early_touchdowns; qp_failures (ticks whose
+        hard QP failed), qp_relaxed / qp_damping (of which the relaxed problem / the damping
+        mode gave the command), stale_ticks_max (longest run without a fresh command);
+        step_time_{median,p99}_us (``sol.timings.total`` of the solved ticks; wall time, so it
+        depends on the machine's load);
         base_height_{min,max}; base_{z,roll,pitch}_ptp (peak-to-peak after the first second);
-        fell, fall_reason; ticks; wall_time (s).
+        fell, fall_reason; ticks; wall_time (s); with push recovery: push_reactions,
+        push_steps, push_step_shift_max, push_reaction_times, push_xi_error_max.
 
     ``result.failed_checks`` / ``result.ok`` judge the summary against ``config.checks``
     (:mod:`wbid.checks`). Raises ValueError for a non-finite ``distance``, negative ``steps``,
