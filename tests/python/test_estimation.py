@@ -167,6 +167,30 @@ def test_standing_estimates_gyro_bias_and_keeps_still():
     assert sd["gyro_bias"].max() < 2e-3 and np.all(np.isfinite(est.covariance))
 
 
+def test_angular_velocity_output_is_low_passed():
+    """White gyro noise σ through the first-order output filter (α = dt / (dt + 1/(2π f_c))):
+    its σ becomes σ √(α / (2 − α)) (closed form of the filter's stationary variance); f_c = 0
+    hands the raw gyro on."""
+    est_cfg = load_config("hyq")
+    rng = np.random.default_rng(0)
+    sigma, out = 0.01, {}
+    for fc in (50.0, 0.0):
+        est = BaseEstimator("hyq", 1e-3, EstimatorParams(angular_velocity_cutoff_hz=fc))
+        q = reference_configuration(est_cfg, est.model)
+        tau, _ = standing_feedforward(est.model, q, est_cfg.foot_frames)
+        est.reset(q)
+        R = _rot(q)
+        w = []
+        for k in range(1200):  # the filter's time constant is 3 ticks: stationary after 200
+            _, ve = est.update(_reading(sigma * rng.standard_normal(3), R.T @ -G, q[7:], tau), est_cfg.foot_frames)
+            if k >= 200:
+                w.append(ve[3:6])
+        out[fc] = np.std(np.array(w), axis=0).mean()
+    a = 1e-3 / (1e-3 + 1.0 / (2 * np.pi * 50.0))
+    assert out[50.0] == pytest.approx(sigma * np.sqrt(a / (2 - a)), rel=0.15)
+    assert out[0.0] == pytest.approx(sigma, rel=0.1)
+
+
 def test_estimator_bad_inputs():
     est = BaseEstimator("hyq", 1e-3)
     q = reference_configuration(load_config("hyq"), est.model)

@@ -142,6 +142,7 @@ class BaseEstimator:
         self._q = q.copy()
         self._q[3:7] = quat
         self._v = v.copy()
+        self._omega = self._v[3:6].copy()  # the low-passed angular velocity (controller output)
         self._initialised = True
 
     def _foot_cov(self, i: int) -> np.ndarray:
@@ -191,7 +192,13 @@ class BaseEstimator:
         q[7:] = qj
         v = self._v
         v[0:3] = e.R.T @ e.v
-        v[3:6] = omega
+        fc = self.params.angular_velocity_cutoff_hz
+        if fc > 0.0:  # first-order low-pass: the gyro's white noise would reach every frame velocity
+            a = self.dt / (self.dt + 1.0 / (2.0 * np.pi * fc))
+            self._omega += a * (omega - self._omega)
+        else:
+            self._omega = omega.copy()
+        v[3:6] = self._omega
         v[6:] = dqj
         return q.copy(), v.copy()
 

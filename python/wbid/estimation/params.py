@@ -51,7 +51,12 @@ class EstimatorParams:
     horizontal accelerometer bias (otherwise indistinguishable from a tilt while the base does
     not rotate);
     foot_radius: radius of spherical feet (m): a stance foot's centre moves by ω_foot × r ẑ
-    as the foot rolls (0: point feet).
+    as the foot rolls (0: point feet);
+    angular_velocity_cutoff_hz: first-order low-pass of the angular velocity handed to the
+    controller (the filter itself uses the raw gyro; 0: raw). The gyro's white noise (0.01 rad/s
+    per sample) reaches every frame velocity of the controller: unfiltered, HyQ's crawl has
+    torque jumps of 8.7 N m tick to tick (3.4 N m on the true state, 4.9 with a noise-free gyro);
+    at 50 Hz the noise is ≈ 0.4× and the lag 3 ms.
     """
 
     gyro_sigma: float = 0.01
@@ -68,6 +73,7 @@ class EstimatorParams:
     init_velocity_sigma: float = 1e-3
     init_attitude_sigma: float = 1e-3
     foot_radius: float = 0.0
+    angular_velocity_cutoff_hz: float = 50.0
     contact: ContactParams = ContactParams()
 
     def __post_init__(self):
