@@ -49,6 +49,7 @@ add_library(wbid SHARED
   src/solvers/auto_solver.cpp
   src/relaxation.cpp
   src/controller.cpp
+  src/controller_relaxed.cpp
 )
 add_library(wbid::wbid ALIAS wbid)
 target_include_directories(wbid PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -1,79 +1,14 @@
 #include "wbid/controller.hpp"
 
-#include "wbid/contact_elimination.hpp"
-#include "wbid/solvers/schur_reduction.hpp"
-
-#include <chrono>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
+#include "controller_workspace.hpp"
+
 namespace wbid {
 
-struct Controller::Workspace {
-  Workspace(FormulationType type, const std::string& solver_name)
-      : formulation(type), solver(make_solver(solver_name)) {}
-  // The problem this workspace serves: the active contacts (in order; held, so that a new contact
-  // cannot take a freed one's address and its leg elimination), their inequality rows, the
-  // enabled constraints.
-  std::vector<std::shared_ptr<const Contact>> contacts;
-  int nf = -1, contact_rows = -1;
-  unsigned constraints_mask = 0;
-  bool relaxed = false;  // serves the relaxed problem (no elimination)
-  Relaxation relaxation;
-  Formulation formulation;
-  std::unique_ptr<QpSolver> solver;
-  QpProblem qp;
-  QpResult result;
-  Solution solution;
-  VectorXd eq_residual, in_values;  // constraint check of the solution
-  // The QP in the free variables z, when the structure allows (reduced formulation, legs).
-  bool eliminate = false;
-  ContactElimination elimination;
-  QpResult z_result;
-  std::unique_ptr<QpSolver> fallback;  // for the QP in y, on a tick when elimination declines
-  // The variables in no inequality row, solved for in closed form before the solver.
-  SchurReduction schur;
-  QpResult schur_result;
-  void solve(QpSolver& solver, const QpProblem& problem, QpResult& out) {
-    if (!schur.reduce(problem)) return solver.solve(problem, out);
-    solver.solve(schur.reduced(), schur_result);
-    schur.expand(schur_result, out);
-  }
-};
-
-namespace {
-using Clock = std::chrono::steady_clock;
-double micros(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::micro>(b - a).count();
-}
-template <typename V>
-double max_abs(const V& x) {
-  return x.size() ? x.cwiseAbs().maxCoeff() : 0.0;
-}
-constexpr double kMaxQpEntry = 1e15;
-/// "" when A y = b and l <= C x <= u hold to 1e-6 (relative to b and x), else what is violated.
-std::string check_solution(const MatrixXd& A, const VectorXd& b, const VectorXd& y, const QpProblem& qp,
-                           const VectorXd& x, VectorXd& eq_residual, VectorXd& in_values) {
-  eq_residual.resize(b.size());
-  in_values.resize(qp.n_in());
-  eq_residual.noalias() = A * y;
-  eq_residual -= b;
-  in_values.noalias() = qp.C * x;
-  const double eq_err = b.size() ? eq_residual.cwiseAbs().maxCoeff() : 0.0;
-  const double in_err =
-      qp.n_in() ? std::max((qp.l - in_values).maxCoeff(), (in_values - qp.u).maxCoeff()) : 0.0;
-  // Relative to the problem's and the solution's magnitudes (rounding grows with them).
-  const double scale = 1.0 + std::max(b.size() ? b.cwiseAbs().maxCoeff() : 0.0, max_abs(x));
-  if (eq_err > 1e-6 * scale || in_err > 1e-6 * scale)
-    return "QP solution violates its constraints (equality " + std::to_string(eq_err) + ", inequality " +
-           std::to_string(in_err) + ")";
-  return "";
-}
-
-// The regularisation tasks (acceleration, force, friction margin) stay last in tasks_.
-constexpr int kRegularizationTasks = 3;
-}  // namespace
+using namespace detail;
 
 const char* to_string(SolveStatus status) {
   switch (status) {
@@ -341,53 +276,6 @@ Solution& Controller::solve_qp() {
     friction_margin_->remember(contacts_, sol->f);
   }
   return *sol;
-}
-
-Solution& Controller::solve_relaxed(unsigned mask, const std::string& why) {
-  const auto t0 = Clock::now();
-  Workspace& ws = workspace(mask, true);
-  current_ = &ws;
-  solution_ = &ws.solution;
-  Solution& sol = ws.solution;
-  ws.formulation.build(state_, contacts_, tasks_, constraints_, ws.qp);
-  const int hard_eq = ws.qp.n_eq() - contacts_.motion_rows();
-  ws.relaxation.relax(ws.qp, hard_eq, ws.formulation.inequality_blocks(), torque_limits_.get(),
-                      settings_.relaxation);
-  const auto t1 = Clock::now();
-  ws.solver->solve(ws.relaxation.problem(), ws.result);
-  if (ws.result.status != QpStatus::Solved && std::string(ws.solver->name()) != "eiquadprog") {
-    // The relaxed QP is badly conditioned (large slack weights, lightly regularised forces):
-    // DAQP may stop at its iteration limit where the primal-dual eiquadprog converges.
-    if (!ws.fallback) ws.fallback = make_solver("eiquadprog");
-    ws.fallback->solve(ws.relaxation.problem(), ws.result);
-  }
-  sol.timings = {};
-  sol.timings.build = micros(t0, t1);
-  sol.timings.solve = micros(t1, Clock::now());
-  sol.iterations = ws.result.iterations;
-  sol.objective = ws.result.objective;
-  const QpProblem& relaxed = ws.relaxation.problem();
-  if (ws.result.status != QpStatus::Solved || !ws.result.y.allFinite())
-    return damp(ws, why + "; relaxed QP " + to_string(ws.result.status));
-  const std::string violation = check_solution(relaxed.A, relaxed.b, ws.result.y, relaxed, ws.result.y,
-                                               ws.eq_residual, ws.in_values);
-  if (!violation.empty()) return damp(ws, why + "; relaxed " + violation);
-  ws.z_result.y = ws.result.y.head(ws.relaxation.num_variables());
-  ws.formulation.recover(ws.z_result.y, state_, contacts_, sol.qdd, sol.tau, sol.f);
-  if (!sol.tau.allFinite()) return damp(ws, why + "; relaxed QP: non-finite torques");
-  sol.status = SolveStatus::Relaxed;
-  sol.message = "relaxed (" + why + "): contact accelerations off by up to " +
-                std::to_string(ws.relaxation.contact_residual(ws.result.y)) +
-                ", joint-limit and constraint rows by up to " + std::to_string(ws.relaxation.max_slack(ws.result.y));
-  return sol;
-}
-
-Solution& Controller::damp(Workspace& ws, const std::string& why) {
-  Solution& sol = fail(ws, SolveStatus::Damping, "damping mode (" + why + ")");
-  const auto qd = state_.v().tail(robot_.na());
-  sol.tau = (-settings_.relaxation.damping * qd).cwiseMax(torque_limits_->tau_min()).cwiseMin(torque_limits_->tau_max());
-  if (!sol.tau.allFinite()) sol.tau.setZero();
-  return sol;
 }
 
 bool Controller::satisfies_constraints(const Solution& sol) const {
