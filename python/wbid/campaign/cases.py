@@ -88,7 +88,7 @@ def walk_arguments(case: Case, config, **extra):
     setup = kind.build(case.magnitude, case.params, case_rng(case.scenario, case.seed), config)
     kw = dict(distance=case.distance, steps=case.steps, gait_overrides=dict(case.gait), progress=False)
     controller = dict(case.controller)
-    for key in ("force_regularization", "friction_margin", "push_recovery"):  # run_walk's own arguments
+    for key in ("force_regularization", "friction_margin", "push_recovery", "estimator"):  # run_walk's own
         if key in controller:
             kw[key] = controller.pop(key)
     if controller:

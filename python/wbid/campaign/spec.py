@@ -261,7 +261,7 @@ def _gait(table: dict) -> dict:
 # WalkController arguments a campaign may set (numbers, and switches written as booleans).
 _CONTROLLER_KEYS = {"force_regularization": float, "friction_margin": float, "relaxation": bool,
                     "damping_compensation": bool, "friction_compensation": bool, "torque_limits": bool,
-                    "push_recovery": bool}
+                    "push_recovery": bool, "estimator": str}
 
 
 def _controller(table: dict) -> dict:
@@ -270,7 +270,12 @@ def _controller(table: dict) -> dict:
     out = {}
     for k, v in table.items():
         key = f"campaign.controller.{k}"
-        if _CONTROLLER_KEYS[k] is bool:
+        if k == "estimator":  # the state every case's controller reads
+            if v not in ("truth", "ekf"):
+                raise SpecError(f"{key}: 'truth' or 'ekf', got {v!r}")
+            if v == "ekf":
+                out[k] = v
+        elif _CONTROLLER_KEYS[k] is bool:
             if not isinstance(v, bool):
                 raise SpecError(f"{key}: true or false, got {v!r}")
             out[k] = v
