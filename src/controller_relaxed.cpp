@@ -35,8 +35,8 @@ Solution& Controller::solve_relaxed(unsigned mask, const std::string& why) {
   const std::string violation = check_solution(relaxed.A, relaxed.b, ws.result.y, relaxed, ws.result.y,
                                                ws.eq_residual, ws.in_values);
   if (!violation.empty()) return damp(ws, why + "; relaxed " + violation);
-  ws.z_result.y = ws.result.y.head(ws.relaxation.num_variables());
-  ws.formulation.recover(ws.z_result.y, state_, contacts_, sol.qdd, sol.tau, sol.f);
+  ws.formulation.recover(ws.result.y.head(ws.relaxation.num_variables()), state_, contacts_, sol.qdd,
+                         sol.tau, sol.f);
   if (!sol.tau.allFinite()) return damp(ws, why + "; relaxed QP: non-finite torques");
   sol.status = SolveStatus::Relaxed;
   sol.message = "relaxed (" + why + "): contact accelerations off by up to " +

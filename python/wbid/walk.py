@@ -225,7 +225,7 @@ def run_walk(
         d.setup(sim)
     source = None  # the state the controller reads: the simulator's, or the estimator's
     if estimator == "ekf":
-        from .estimation import EstimatedState
+        from .estimation import EstimatedState, planned_stance
 
         source = EstimatedState(sim, sensors, seed=int(seed))
         source.reset()
@@ -316,7 +316,7 @@ def run_walk(
                 log.record(**row, base_height=row["base_pos"][2], com_vel=np.array(wc.ctrl.state.com_velocity),
                            solve_time=float(sol.timings.solve))
             if source is not None:
-                source.update({f: not wc.in_swing(f) for f in feet_names})
+                source.update(planned_stance(wc))
             if recorder is not None:
                 recorder.step()
             if callback is not None:

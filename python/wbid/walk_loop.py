@@ -39,7 +39,7 @@ def tick_row(sim, wc, ref, q_true, com_ref, contacts, feet_pos, tau, sol) -> dic
     feet = wc.feet
     swinging = ref.swing_foot is not None and wc.in_swing(ref.swing_foot)
     cf = wc.ctrl.contact_forces() if sol.has_command else {}
-    from .sim.conversions import base_rpy
+    from .sim.conversions import base_rpy  # here: importing wbid.sim loads MuJoCo
 
     return dict(
         t=ref.t, com_ref=np.array(com_ref), base_pos=q_true[:3].copy(), base_rpy=base_rpy(q_true),

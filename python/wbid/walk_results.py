@@ -140,10 +140,6 @@ def _distance_fraction(base_pos: np.ndarray, planner) -> Optional[float]:
     return float((base_pos[-1, :2] - base_pos[0, :2]) @ planned / norm2)
 
 
-def _ptp(x: np.ndarray) -> float:
-    return float(np.ptp(x)) if len(x) else 0.0
-
-
 def _walk_summary(metrics, logs, wc, planner, fell, fall_reason, wall, feet_names) -> dict:
     """The summary of :func:`wbid.walk.run_walk`: the streaming ``metrics``
     (:class:`wbid.walk_metrics.WalkMetrics`) plus the walk's extent and counters."""

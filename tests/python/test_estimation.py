@@ -8,7 +8,6 @@ the simulator's truth (``sim.state()``, ``sim.foot_contacts()``; the estimator n
 
 from __future__ import annotations
 
-import time
 import types
 
 import numpy as np
@@ -16,7 +15,8 @@ import pinocchio as pin
 import pytest
 from sim_helpers import standing_feedforward
 
-from wbid.estimation import BaseEstimator, ContactParams, EstimatedState, EstimatorParams, planned_stance
+from wbid.estimation import BaseEstimator, ContactParams, EstimatedState, EstimatorParams
+from wbid.estimation.evaluate import open_loop_recorder
 from wbid.robots import load_config, reference_configuration
 from wbid.sim import MujocoSim
 from wbid.sim.sensors import NoiseModel, SensorParams, SensorReading, Sensors
@@ -219,23 +219,7 @@ def crawl(sim):
     from wbid.walk import run_walk
 
     source = EstimatedState(sim, seed=3)
-    log = {k: [] for k in ("q", "v", "qt", "vt", "c", "ct", "bg", "bgt", "cost")}
-
-    def callback(tick, wc, sol):
-        if tick == 0:
-            source.reset()  # the true initial state: the odometry frame is the world
-            return
-        t0 = time.perf_counter()
-        q, v = source.update(planned_stance(wc))
-        log["cost"].append(time.perf_counter() - t0)
-        qt, vt = sim.state()
-        fc = sim.foot_contacts()
-        for key, val in (("q", q), ("v", v), ("qt", qt), ("vt", vt),
-                         ("c", [source.contacts[f] for f in source.estimator.feet]),
-                         ("ct", [fc[f][0] for f in source.estimator.feet]),
-                         ("bg", source.estimator.gyro_bias), ("bgt", source.sensors.gyro_bias)):
-            log[key].append(np.array(val))
-
+    callback, log = open_loop_recorder(sim, source)
     result = run_walk("hyq", distance=0.1, progress=False, sim=sim, callback=callback)
     assert not result.summary["fell"]
     return types.SimpleNamespace(**{k: np.array(v) for k, v in log.items()})

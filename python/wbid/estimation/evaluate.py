@@ -27,6 +27,31 @@ def _rot(q):
     return pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
 
 
+def open_loop_recorder(sim, source):
+    """(callback for :func:`wbid.walk.run_walk`, logs): the estimator ``source`` (an
+    :class:`EstimatedState` of ``sim``) runs beside a controller on the true state; per tick the
+    logs get the estimate (q, v) and the truth (qt, vt), the estimated and MuJoCo's contacts
+    (c, ct), the estimated and true gyro biases (bg, bgt) and the update's wall time (cost, s)."""
+    logs = {k: [] for k in ("q", "v", "qt", "vt", "c", "ct", "bg", "bgt", "cost")}
+    feet = source.estimator.feet
+
+    def callback(tick, wc, sol):
+        if tick == 0:
+            source.reset()  # the true initial state: the odometry frame is the world
+            return
+        t0 = time.perf_counter()
+        q, v = source.update(planned_stance(wc))
+        logs["cost"].append(time.perf_counter() - t0)
+        qt, vt = sim.state()
+        fc = sim.foot_contacts()
+        for key, val in (("q", q), ("v", v), ("qt", qt), ("vt", vt), ("c", [source.contacts[f] for f in feet]),
+                         ("ct", [fc[f][0] for f in feet]), ("bg", source.estimator.gyro_bias),
+                         ("bgt", source.sensors.gyro_bias)):
+            logs[key].append(np.array(val))
+
+    return callback, logs
+
+
 def evaluate(robot: str = "hyq", distance: float = 0.5, noise: float = 1.0, seed: int = 1) -> dict:
     """Run the crawl and return the metrics (SI units) as a dict."""
     from ..sim import MujocoSim
@@ -34,22 +59,7 @@ def evaluate(robot: str = "hyq", distance: float = 0.5, noise: float = 1.0, seed
 
     sim = MujocoSim(robot)
     source = EstimatedState(sim, SensorParams().scaled(noise), seed=seed)
-    L = {k: [] for k in ("v", "vt", "q", "qt", "c", "ct", "cost")}
-
-    def callback(tick, wc, sol):
-        if tick == 0:
-            source.reset()
-            return
-        t0 = time.perf_counter()
-        q, v = source.update(planned_stance(wc))
-        L["cost"].append(time.perf_counter() - t0)
-        qt, vt = sim.state()
-        fc = sim.foot_contacts()
-        feet = source.estimator.feet
-        for k, x in (("v", v), ("vt", vt), ("q", q), ("qt", qt),
-                     ("c", [source.contacts[f] for f in feet]), ("ct", [fc[f][0] for f in feet])):
-            L[k].append(np.array(x))
-
+    callback, L = open_loop_recorder(sim, source)
     run_walk(robot, distance=distance, progress=False, sim=sim, callback=callback)
     A = {k: np.array(x) for k, x in L.items()}
     ev = A["v"][:, :3] - A["vt"][:, :3]
