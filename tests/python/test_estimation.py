@@ -268,3 +268,15 @@ def test_crawl_estimator_cost(crawl):
     median_us = 1e6 * np.median(crawl.cost)
     print(f"sensors + estimator per tick: median {median_us:.0f} us")
     assert median_us < 5000  # generous: a shared, slow machine; docs/estimation.md has figures
+
+
+def test_walk_on_the_estimate():
+    """run_walk(estimator="ekf"): the controller reads only the EKF's state (2 s of crawl); the
+    walk stands, and the estimate it ends with is within 5 mm of MuJoCo's true base position."""
+    from wbid.walk import run_walk
+
+    r = run_walk("hyq", distance=0.15, max_time=2.0, progress=False, estimator="ekf", seed=2)
+    s = r.summary
+    assert not s["fell"] and s["qp_failures"] == 0
+    assert 0.0 < s["estimate_error_xy"] < 5e-3, s["estimate_error_xy"]
+    assert s["com_err_xy_rms"] < 3e-3 and s["torque_jump_max"] < 10.0
