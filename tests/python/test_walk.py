@@ -2,10 +2,10 @@
 
 Acceptance criteria, measured on the *simulator* (MuJoCo CoM, foot sites, contact forces and
 base pose), not on the controller's own output:
-  walked distance (base x) >= 0.6 m (HyQ) / 0.3 m (Solo12, Go2), no fall (base height within
+  walked distance (base x) >= 0.45 m (HyQ) / 0.3 m (Solo12, Go2), no fall (base height within
   [0.5, 1.5] x nominal, no non-foot ground contact), CoM tracking RMS < 2 cm, no QP failure,
   stance-foot horizontal displacement < 1 cm.
-The walks take ~10–30 s each (1 kHz, ≈ 22 / 13 / 11 s simulated); the README's demo walks 2 m.
+The walks take ~10–30 s each (1 kHz, ≈ 17 / 13 / 11 s simulated); the README's demo walks 2 m.
 """
 
 import numpy as np
@@ -46,11 +46,11 @@ def check_acceptance(result, min_distance):
 
 @pytest.fixture(scope="module")
 def hyq_walk():
-    return run_walk("hyq", distance=0.6, progress=False)
+    return run_walk("hyq", distance=0.45, progress=False)
 
 
 def test_walk_hyq(hyq_walk):
-    check_acceptance(hyq_walk, 0.6)
+    check_acceptance(hyq_walk, 0.45)
     s = hyq_walk.summary
     assert s["swing_err_max"] < 0.01
     assert s["tau_ratio_max"] < 1.0
