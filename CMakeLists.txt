@@ -35,12 +35,15 @@ add_library(wbid SHARED
   src/tasks/com_task.cpp
   src/tasks/regularization_tasks.cpp
   src/tasks/friction_margin.cpp
+  src/tasks/inequality_tasks.cpp
   src/contacts/contact.cpp
   src/contacts/compliant_contact.cpp
   src/contacts/friction_cone.cpp
   src/constraints/joint_limits.cpp
   src/constraints/torque_limits.cpp
   src/formulation.cpp
+  src/formulation_levels.cpp
+  src/hierarchy.cpp
   src/contact_elimination.cpp
   src/solvers/qp_solver.cpp
   src/solvers/schur_reduction.cpp
@@ -50,6 +53,7 @@ add_library(wbid SHARED
   src/relaxation.cpp
   src/controller.cpp
   src/controller_relaxed.cpp
+  src/controller_hierarchy.cpp
 )
 add_library(wbid::wbid ALIAS wbid)
 target_include_directories(wbid PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

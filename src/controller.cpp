@@ -75,7 +75,7 @@ int Controller::contact_inequality_rows() const {
   return rows;
 }
 
-Controller::Workspace* Controller::find_workspace(unsigned mask, bool relaxed) {
+Controller::Workspace* Controller::find_workspace(unsigned mask, bool relaxed, bool hierarchy) {
   const int contact_rows = contact_inequality_rows();
   auto same_contacts = [&](const Workspace& ws) {
     if (static_cast<int>(ws.contacts.size()) != contacts_.size() || ws.nf != contacts_.nf()) return false;
@@ -85,13 +85,13 @@ Controller::Workspace* Controller::find_workspace(unsigned mask, bool relaxed) {
   };
   for (auto& ws : workspaces_)
     if (same_contacts(*ws) && ws->contact_rows == contact_rows && ws->constraints_mask == mask &&
-        ws->relaxed == relaxed)
+        ws->relaxed == relaxed && ws->hierarchy == hierarchy)
       return ws.get();
   return nullptr;
 }
 
-Controller::Workspace& Controller::workspace(unsigned mask, bool relaxed) {
-  if (Workspace* ws = find_workspace(mask, relaxed)) return *ws;
+Controller::Workspace& Controller::workspace(unsigned mask, bool relaxed, bool hierarchy) {
+  if (Workspace* ws = find_workspace(mask, relaxed, hierarchy)) return *ws;
   workspaces_.push_back(std::make_unique<Workspace>(settings_.formulation, settings_.solver));
   Workspace& ws = *workspaces_.back();
   for (int i = 0; i < contacts_.size(); ++i) ws.contacts.push_back(contacts_.pointer(i));
@@ -99,6 +99,7 @@ Controller::Workspace& Controller::workspace(unsigned mask, bool relaxed) {
   ws.contact_rows = contact_inequality_rows();
   ws.constraints_mask = mask;
   ws.relaxed = relaxed;
+  ws.hierarchy = hierarchy;
   ws.eliminate = !relaxed && settings_.eliminate_contacts && settings_.formulation == FormulationType::Reduced &&
                  ws.elimination.setup(robot_, contacts_);
   return ws;
@@ -126,6 +127,19 @@ void Controller::add_task(std::shared_ptr<Task> task) {
                                   "' has a net force of size " + std::to_string(contacts_[i].net_force_dim()));
   }
   tasks_.insert(tasks_.end() - kRegularizationTasks, std::move(task));  // regularisation stays last
+}
+
+void Controller::add_task(std::shared_ptr<Task> task, int priority) {
+  if (!task) throw std::invalid_argument("wbid: null task");
+  Task& t = *task;
+  const int before = t.priority();
+  t.set_priority(priority);
+  try {
+    add_task(std::move(task));
+  } catch (...) {
+    t.set_priority(before);  // the caller still holds it
+    throw;
+  }
 }
 
 std::string Controller::contact_names_hint() const {
@@ -230,6 +244,21 @@ Solution& Controller::solve_qp() {
   for (int i = 0; i < contacts_.size(); ++i) contacts_[i].compute(state_);
   unsigned mask = 0;
   for (size_t i = 0; i < constraints_.size() && i < 32; ++i) mask |= unsigned(constraints_[i]->enabled()) << i;
+  if (assign_levels()) {
+    Solution* sol = &solve_hierarchy(mask);
+    if (!sol->ok() && !input_error_ && settings_.relaxation.enabled) {
+      const Timings t = sol->timings;
+      sol = &solve_relaxed(mask, sol->message);
+      sol->timings.build += t.build;
+      sol->timings.solve += t.solve;
+    }
+    sol->timings.update = update_time_;
+    if (sol->ok() || sol->status == SolveStatus::Relaxed) {
+      for (int i = 0; i < contacts_.size(); ++i) contacts_[i].advance(sol->qdd);
+      friction_margin_->remember(contacts_, sol->f);
+    }
+    return *sol;
+  }
   Solution* sol = nullptr;
   Timings before;  // of this tick's work outside the returned solve
   before.build = micros(t0, Clock::now());

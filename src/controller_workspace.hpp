@@ -22,6 +22,9 @@ struct Controller::Workspace {
   int nf = -1, contact_rows = -1;
   unsigned constraints_mask = 0;
   bool relaxed = false;  // serves the relaxed problem (no elimination)
+  bool hierarchy = false;  // serves the hierarchical solve
+  std::vector<HierarchyLevel> levels;
+  std::unique_ptr<HierarchySolver> hierarchy_solver;
   Relaxation relaxation;
   Formulation formulation;
   std::unique_ptr<QpSolver> solver;

@@ -3,22 +3,17 @@
 #include <algorithm>
 #include <cmath>
 
+#include "reserve.hpp"
 #include "wbid/robot_state.hpp"
 
 namespace wbid {
+
+using detail::reserve;
 
 namespace {
 /// Column of the force variables in y.
 int force_offset(FormulationType type, const RobotModel& robot) {
   return type == FormulationType::Full ? robot.nv() + robot.na() : robot.nv();
-}
-
-/// Grows a scratch matrix to at least `rows` x `cols` (allocates only when it grows).
-void reserve(MatrixXd& m, int rows, int cols) {
-  if (m.rows() < rows || m.cols() != cols) m.resize(std::max<int>(rows, m.rows()), cols);
-}
-void reserve(VectorXd& v, int rows) {
-  if (v.size() < rows) v.resize(rows);
 }
 
 /// Lower triangle of H += w AᵀA and g += w Aᵀ c. For the small QPs here a plain loop over column
@@ -207,10 +202,65 @@ void Formulation::add_stacked_costs(QpProblem& qp) {
   elim_->add_basic_costs(basic_weight_, basic_linear_, qp.H, qp.g);
 }
 
+void Formulation::forget_gone_tasks(const std::vector<std::shared_ptr<Task>>& tasks) {
+  if (rows_by_task_.size() <= 2 * tasks.size() + 8) return;
+  auto gone = [&](const auto& entry) {
+    for (const auto& t : tasks)
+      if (t.get() == entry.first) return false;
+    return true;
+  };
+  rows_by_task_.erase(std::remove_if(rows_by_task_.begin(), rows_by_task_.end(), gone), rows_by_task_.end());
+}
+
+void Formulation::build_costs(const RobotState& state, const ContactSet& contacts,
+                              const std::vector<std::shared_ptr<Task>>& tasks, QpProblem& qp) {
+  // The rows first (their sizes give the stack's), then added.
+  const RobotModel& robot = state.robot();
+  const int nv = robot.nv(), na = robot.na(), nf = contacts.nf();
+  const int n = force_offset(type_, robot) + nf;
+  task_rows_.resize(tasks.size());  // pointers; allocates only when the number of tasks grows
+  const bool dynamics_cost = type_ == FormulationType::Full && na > 0 && dynamics_weight_ > 0;
+  int dense = dynamics_cost ? na : 0;
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    task_rows_[i] = nullptr;
+    // (Inequality tasks belong to the hierarchy; the relaxed fallback goes without them.)
+    if (tasks[i]->weight() == 0.0 || tasks[i]->is_inequality()) continue;
+    LinearRows& rows = rows_of(tasks[i].get());
+    tasks[i]->compute(state, contacts, rows);
+    rows.check_shape(tasks[i]->name(), nv, na, nf);
+    task_rows_[i] = &rows;
+    if (!is_diagonal_cost(*task_rows_[i]) && !is_force_cost(*task_rows_[i])) dense += task_rows_[i]->rows();
+  }
+  const int n_basic = elim_ ? elim_->num_basic() : 0;
+  reserve(stack_, dense, n);
+  reserve(stack_offset_, dense);
+  if (elim_) {
+    reserve(stack_z_, dense, elim_->nz());
+    basic_weight_.setZero(n_basic);
+    basic_linear_.setZero(n_basic);
+  }
+  stacked_ = 0;
+  for (size_t i = 0; i < tasks.size(); ++i)
+    if (task_rows_[i])
+      add_cost(*task_rows_[i], tasks[i]->weight() * task_rows_[i]->weight_scale, state, contacts, qp);
+  if (dynamics_cost) {
+    LinearRows& rows = dynamics_rows_;
+    rows.resize(na, nv, na, nf);
+    rows.A_qdd = state.M().bottomRows(na);
+    rows.A_tau.diagonal().setConstant(-1.0);
+    if (nf > 0) rows.A_f = -JfT_.bottomRows(na);
+    rows.lower = -state.h().tail(na);
+    rows.upper = rows.lower;
+    add_cost(rows, dynamics_weight_, state, contacts, qp);
+  }
+  add_stacked_costs(qp);
+  qp.H.triangularView<Eigen::StrictlyUpper>() = qp.H.transpose();
+}
+
 bool Formulation::build(const RobotState& state, const ContactSet& contacts,
                         const std::vector<std::shared_ptr<Task>>& tasks,
                         const std::vector<std::shared_ptr<Constraint>>& constraints, QpProblem& qp,
-                        ContactElimination* elimination) {
+                        ContactElimination* elimination, const TaskLevels* levels) {
   const RobotModel& robot = state.robot();
   const int nv = robot.nv(), na = robot.na(), nb = robot.base_dofs(), nf = contacts.nf();
   const int f0 = force_offset(type_, robot);
@@ -260,52 +310,11 @@ bool Formulation::build(const RobotState& state, const ContactSet& contacts,
     qp.b = eq_b_;
   }
 
-  // Costs. The rows first (their sizes give the stack's), then added.
-  if (rows_by_task_.size() > 2 * tasks.size() + 8) {  // forget tasks gone from the list
-    auto gone = [&](const auto& entry) {
-      for (const auto& t : tasks)
-        if (t.get() == entry.first) return false;
-      return true;
-    };
-    rows_by_task_.erase(std::remove_if(rows_by_task_.begin(), rows_by_task_.end(), gone),
-                        rows_by_task_.end());
-  }
-  task_rows_.resize(tasks.size());  // pointers; allocates only when the number of tasks grows
-  const bool dynamics_cost = type_ == FormulationType::Full && na > 0 && dynamics_weight_ > 0;
-  int dense = dynamics_cost ? na : 0;
-  for (size_t i = 0; i < tasks.size(); ++i) {
-    task_rows_[i] = nullptr;
-    if (tasks[i]->weight() == 0.0) continue;
-    LinearRows& rows = rows_of(tasks[i].get());
-    tasks[i]->compute(state, contacts, rows);
-    rows.check_shape(tasks[i]->name(), nv, na, nf);
-    task_rows_[i] = &rows;
-    if (!is_diagonal_cost(*task_rows_[i]) && !is_force_cost(*task_rows_[i])) dense += task_rows_[i]->rows();
-  }
-  const int n_basic = elim_ ? elim_->num_basic() : 0;
-  reserve(stack_, dense, n);
-  reserve(stack_offset_, dense);
-  if (elim_) {
-    reserve(stack_z_, dense, elim_->nz());
-    basic_weight_.setZero(n_basic);
-    basic_linear_.setZero(n_basic);
-  }
-  stacked_ = 0;
-  for (size_t i = 0; i < tasks.size(); ++i)
-    if (task_rows_[i])
-      add_cost(*task_rows_[i], tasks[i]->weight() * task_rows_[i]->weight_scale, state, contacts, qp);
-  if (dynamics_cost) {
-    LinearRows& rows = dynamics_rows_;
-    rows.resize(na, nv, na, nf);
-    rows.A_qdd = state.M().bottomRows(na);
-    rows.A_tau.diagonal().setConstant(-1.0);
-    if (nf > 0) rows.A_f = -JfT_.bottomRows(na);
-    rows.lower = -state.h().tail(na);
-    rows.upper = rows.lower;
-    add_cost(rows, dynamics_weight_, state, contacts, qp);
-  }
-  add_stacked_costs(qp);
-  qp.H.triangularView<Eigen::StrictlyUpper>() = qp.H.transpose();
+  forget_gone_tasks(tasks);
+  if (levels)
+    build_levels(state, contacts, tasks, *levels, qp.n());
+  else
+    build_costs(state, contacts, tasks, qp);
 
   // Inequalities: constraints, then friction cones.
   in_blocks_.clear();

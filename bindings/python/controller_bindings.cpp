@@ -110,7 +110,64 @@ void bind_controller(nb::module_& m) {
                    "Stacked force variables of the active contacts (world axes).")
       .def_prop_ro("iterations", [](const Solution& s) { return s.iterations; })
       .def_prop_ro("objective", [](const Solution& s) { return s.objective; })
-      .def_prop_ro("timings", [](const Solution& s) { return s.timings; });
+      .def_prop_ro("timings", [](const Solution& s) { return s.timings; })
+      .def_prop_ro("levels", [](const Solution& s) { return s.levels; },
+                   "Per priority level of a hierarchical solve, highest first (empty: weighted).");
+
+  nb::class_<LevelReport>(m, "LevelReport",
+                          "What a priority level achieved: residual = ||E x - e|| of its weighted "
+                          "equality rows, violation = sqrt(sum w s^2) of its inequality rows, the "
+                          "inequality rows active in its QP, iterations, time (us), solved.")
+      .def_ro("priority", &LevelReport::priority)
+      .def_ro("residual", &LevelReport::residual)
+      .def_ro("violation", &LevelReport::violation)
+      .def_ro("active_rows", &LevelReport::active_rows)
+      .def_ro("iterations", &LevelReport::iterations)
+      .def_ro("time", &LevelReport::time)
+      .def_ro("solved", &LevelReport::solved)
+      .def("__repr__", [](const LevelReport& r) {
+        return "LevelReport(priority=" + std::to_string(r.priority) + ", residual=" + std::to_string(r.residual) +
+               ", violation=" + std::to_string(r.violation) + ", active_rows=" + std::to_string(r.active_rows) +
+               ", time=" + std::to_string(r.time) + (r.solved ? ")" : ", not solved)");
+      });
+  nb::class_<HierarchyLevel>(m, "HierarchyLevel",
+                             "One level's rows in the QP's variables x: cost ||E x - e||^2 + sum_i "
+                             "slack_weight_i s_i^2, s the violation of lower <= D x <= upper.")
+      .def(nb::init<>())
+      .def_rw("priority", &HierarchyLevel::priority)
+      .def_rw("E", &HierarchyLevel::E)
+      .def_rw("e", &HierarchyLevel::e)
+      .def_rw("D", &HierarchyLevel::D)
+      .def_rw("lower", &HierarchyLevel::lower)
+      .def_rw("upper", &HierarchyLevel::upper)
+      .def_rw("slack_weight", &HierarchyLevel::slack_weight);
+  nb::class_<HierarchySolver>(m, "HierarchySolver",
+                              "Strict priorities as a cascade of QPs over the hard constraints of a "
+                              "QpProblem (its H and g ignored).")
+      .def(nb::init<std::string>(), "solver"_a = default_solver())
+      .def("solve",
+           [](HierarchySolver& h, const QpProblem& hard, const std::vector<HierarchyLevel>& levels) {
+             for (const auto& l : levels) {
+               check_size("level E rows", l.e.size(), l.E.rows());
+               check_size("level D rows", l.lower.size(), l.D.rows());
+               check_size("level upper", l.lower.size(), l.upper.size());
+               check_size("level slack_weight", l.lower.size(), l.slack_weight.size());
+               if (l.E.rows()) check_size("level E columns", hard.n(), l.E.cols());
+               if (l.D.rows()) check_size("level D columns", hard.n(), l.D.cols());
+             }
+             hard.check_sizes();
+             // (Rows of zero columns are sized for the solver.)
+             std::vector<HierarchyLevel> sized = levels;
+             for (auto& l : sized) {
+               if (!l.E.rows()) l.E.resize(0, hard.n());
+               if (!l.D.rows()) l.D.resize(0, hard.n());
+             }
+             VectorXd x;
+             std::vector<LevelReport> reports;
+             const QpStatus status = h.solve(hard, sized, static_cast<int>(sized.size()), x, reports);
+             return nb::make_tuple(status, x, reports);
+           },
+           "hard"_a, "levels"_a, "Returns (status, x, level reports).");
 
   nb::class_<QpProblem>(m, "QpProblem", "min 1/2 y^T H y + g^T y  s.t.  A y = b,  l <= C y <= u.")
       .def(nb::init<>())
@@ -156,7 +213,19 @@ void bind_controller(nb::module_& m) {
       .def_prop_rw("formulation", [](const Controller& c) { return c.settings().formulation; },
                    &Controller::set_formulation)
       .def_prop_rw("solver", [](const Controller& c) { return c.settings().solver; }, &Controller::set_solver)
-      .def("add_task", &Controller::add_task, "task"_a)
+      .def("add_task",
+           [](Controller& c, std::shared_ptr<Task> task, std::optional<int> priority) {
+             if (priority)
+               c.add_task(std::move(task), *priority);
+             else
+               c.add_task(std::move(task));
+           },
+           "task"_a, "priority"_a = nb::none(),
+           "Adds a task; `priority` (0 = highest) sets task.priority first.")
+      .def_prop_ro("hierarchical", &Controller::hierarchical,
+                   "The next solve is hierarchical: several priorities among the tasks, or an inequality task.")
+      .def("hierarchy_levels", &Controller::hierarchy_levels,
+           "The levels of the last hierarchical solve in the QP's variables (see qp).")
       .def("remove_task", &Controller::remove_task, "name"_a)
       .def("has_task", &Controller::has_task, "name"_a)
       .def("task", &Controller::task, "name"_a)

@@ -35,10 +35,36 @@ void init_gains(T& task, nb::handle kp, nb::handle kd) {
 }  // namespace
 
 void bind_tasks(nb::module_& m) {
-  nb::class_<Task>(m, "Task", "A weighted cost weight * ||A y - b||^2 on (qdd, tau, f).")
+  nb::class_<Task>(m, "Task", "A weighted cost weight * ||A y - b||^2 on (qdd, tau, f), at a priority level.")
       .def_prop_ro("name", &Task::name)
       .def_prop_rw("weight", &Task::weight, &Task::set_weight)
+      .def_prop_rw("priority", &Task::priority, &Task::set_priority,
+                   "Strict priority level: 0 is the highest; tasks of one level combine by weight.")
+      .def_prop_ro("is_inequality", &Task::is_inequality,
+                   "Its rows are bands lower <= A y <= upper (their violation is the cost).")
       .def_prop_ro("dim", &Task::dim);
+
+  nb::class_<BandTask, Task>(m, "BandTask",
+                             "lower <= A qdd <= upper with a constant A (rows x nv); +-inf for an absent "
+                             "bound. An inequality task: its violation is the cost.")
+      .def(nb::init<const RobotModel&, std::string, const Eigen::Ref<const MatrixXd>&,
+                    const Eigen::Ref<const VectorXd>&, const Eigen::Ref<const VectorXd>&, double>(),
+           "robot"_a, "name"_a, "A"_a, "lower"_a, "upper"_a, "weight"_a = 1.0)
+      .def("set_bounds", &BandTask::set_bounds, "lower"_a, "upper"_a)
+      .def("set_matrix", &BandTask::set_matrix, "A"_a)
+      .def_prop_ro("matrix", &BandTask::matrix, nb::rv_policy::copy)
+      .def_prop_ro("lower", &BandTask::lower, nb::rv_policy::copy)
+      .def_prop_ro("upper", &BandTask::upper, nb::rv_policy::copy);
+  nb::class_<JointRangeTask, Task>(m, "JointRangeTask",
+                                   "Joint positions kept in [q_min, q_max] at the horizon dt (q + dt qd + dt^2 "
+                                   "qdd / 2): an inequality task that gives way below higher levels.")
+      .def(nb::init<const RobotModel&, std::string, const std::vector<std::string>&,
+                    const Eigen::Ref<const VectorXd>&, const Eigen::Ref<const VectorXd>&, double, double>(),
+           "robot"_a, "name"_a, "joints"_a, "q_min"_a, "q_max"_a, "dt"_a = 0.1, "weight"_a = 1.0)
+      .def("set_range", &JointRangeTask::set_range, "q_min"_a, "q_max"_a)
+      .def_prop_ro("q_min", &JointRangeTask::q_min, nb::rv_policy::copy)
+      .def_prop_ro("q_max", &JointRangeTask::q_max, nb::rv_policy::copy)
+      .def_prop_ro("dt", &JointRangeTask::dt);
 
   nb::class_<TrackingTask, Task>(
       m, "TrackingTask",

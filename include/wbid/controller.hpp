@@ -2,6 +2,8 @@
 // Controller: the per-tick whole-body inverse dynamics. Each `step(q, v)` updates the dynamics,
 // builds the QP of the tasks, contacts and constraints, solves it, and returns τ, q̈ and the
 // contact forces. A failed solve returns status != Solved and zero (never NaN or stale) outputs.
+// Tasks at several priorities (Task::priority), or inequality tasks, select the hierarchical
+// solve (HierarchySolver): each level optimal over the optima of the levels above.
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,6 +74,8 @@ struct Solution {
   int iterations = 0;
   double objective = 0;
   Timings timings;
+  /// Per priority level of a hierarchical solve, highest first (empty for the weighted one).
+  std::vector<LevelReport> levels;
   /// The problem as stated was solved.
   bool ok() const { return status == SolveStatus::Solved; }
   /// τ is a fresh command to send: Solved, Relaxed or Damping.
@@ -93,6 +97,8 @@ class Controller {
   /// Throws std::invalid_argument for a null task, a duplicate name, a task built for another
   /// robot (Task::check_robot), or a ContactForceTask whose contact is not active.
   void add_task(std::shared_ptr<Task> task);
+  /// Sets the task's priority (Task::set_priority) and adds it.
+  void add_task(std::shared_ptr<Task> task, int priority);
   void remove_task(const std::string& name);
   bool has_task(const std::string& name) const;
   /// Throws std::invalid_argument for an unknown name.
@@ -134,6 +140,12 @@ class Controller {
   VectorXd contact_force(const std::string& name) const;
   /// Inequality rows active in the last solution, named by their blocks.
   std::vector<ActiveConstraint> active_constraints() const;
+  /// Whether the next solve is hierarchical: the tasks hold several priorities, or an
+  /// inequality task. The regularisation tasks join the lowest level.
+  bool hierarchical() const;
+  /// The levels of the last hierarchical solve, in the QP's variables (see qp(); its H and g
+  /// are zero then): what HierarchySolver solved.
+  std::vector<HierarchyLevel> hierarchy_levels() const;
 
  private:
   /// Everything that depends on the set of active contacts and enabled constraints (sizes, the
@@ -143,8 +155,8 @@ class Controller {
   int contact_inequality_rows() const;
   std::string contact_names_hint() const;
   std::string task_names_hint() const;
-  Workspace* find_workspace(unsigned constraints_mask, bool relaxed = false);
-  Workspace& workspace(unsigned constraints_mask, bool relaxed = false);  // found or made
+  Workspace* find_workspace(unsigned constraints_mask, bool relaxed = false, bool hierarchy = false);
+  Workspace& workspace(unsigned constraints_mask, bool relaxed = false, bool hierarchy = false);  // found or made
   Solution& fail(Workspace& ws, SolveStatus status, const std::string& message);
   Solution& solve_qp();
   /// Builds and solves the QP of `ws` with `constraints`; checks and recovers the solution.
@@ -152,6 +164,11 @@ class Controller {
   /// The relaxed problem (Relaxation) of this tick, or the damping mode if it fails too.
   Solution& solve_relaxed(unsigned constraints_mask, const std::string& why);
   Solution& damp(Workspace& ws, const std::string& why);
+  /// The levels of this tick's tasks (task_level_, level_priority_); false for one level of
+  /// equality tasks (the weighted problem).
+  bool assign_levels();
+  /// The hierarchical solve (controller_hierarchy.cpp).
+  Solution& solve_hierarchy(unsigned constraints_mask);
   /// Whether the solution satisfies the enabled constraints (their rows computed this tick).
   bool satisfies_constraints(const Solution& sol) const;
 
@@ -180,6 +197,8 @@ class Controller {
   double update_time_ = 0;
   bool updated_ = false;
   bool input_error_ = false;  // the last solve_in failed on the user's numbers (not relaxable)
+  std::vector<int> task_level_, level_priority_;  // per task in tasks_; per level
+  int num_levels_ = 0;
 };
 
 }  // namespace wbid

@@ -13,12 +13,20 @@
 #include "wbid/constraints/constraint.hpp"
 #include "wbid/contact_elimination.hpp"
 #include "wbid/contacts/contact.hpp"
+#include "wbid/hierarchy.hpp"
 #include "wbid/solvers/qp_problem.hpp"
 #include "wbid/tasks/task.hpp"
 
 namespace wbid {
 
 enum class FormulationType { Full, Reduced };
+
+/// Where the tasks go in a hierarchical build: task i into levels[level_of_task[i]] (−1: none).
+struct TaskLevels {
+  const std::vector<int>* level_of_task = nullptr;
+  std::vector<HierarchyLevel>* levels = nullptr;
+  int count = 0;
+};
 
 /// A range of rows of the QP and where they come from, for reports (no strings: no allocation).
 struct RowBlock {
@@ -37,11 +45,12 @@ class Formulation {
 
   /// Builds the QP for the current state (the contacts must be computed). With an `elimination`
   /// that can factor this tick's equalities, the QP is in its free variables z (no equality,
-  /// y = expand(z)); returns whether it is.
+  /// y = expand(z)); returns whether it is. With `levels`, the QP holds the hard constraints
+  /// only (H = 0, g = 0) and each task's rows go to its level, in the QP's variables.
   bool build(const RobotState& state, const ContactSet& contacts,
              const std::vector<std::shared_ptr<Task>>& tasks,
              const std::vector<std::shared_ptr<Constraint>>& constraints, QpProblem& qp,
-             ContactElimination* elimination = nullptr);
+             ContactElimination* elimination = nullptr, const TaskLevels* levels = nullptr);
   /// The equalities A y = b of the last build (in y, also when the QP is in z).
   const MatrixXd& equality_matrix() const { return eq_A_; }
   const VectorXd& equality_vector() const { return eq_b_; }
@@ -71,6 +80,14 @@ class Formulation {
   void add_force_cost(const LinearRows& rows, double weight, const RobotState& state,
                       const ContactSet& contacts, QpProblem& qp);
   LinearRows& rows_of(const Task* task);
+  /// The weighted problem's costs (build without levels).
+  void build_costs(const RobotState& state, const ContactSet& contacts,
+                   const std::vector<std::shared_ptr<Task>>& tasks, QpProblem& qp);
+  /// The levels' rows (build with levels; formulation_levels.cpp).
+  void build_levels(const RobotState& state, const ContactSet& contacts,
+                    const std::vector<std::shared_ptr<Task>>& tasks, const TaskLevels& levels, int n);
+  /// Forgets the rows of tasks no longer in the list.
+  void forget_gone_tasks(const std::vector<std::shared_ptr<Task>>& tasks);
   /// The Gram of the stacked rows (in z: reduced first, with the basic variables' unit rows).
   void add_stacked_costs(QpProblem& qp);
   void stack_force_jacobian(const RobotState& state, const ContactSet& contacts);
@@ -93,6 +110,7 @@ class Formulation {
   ContactElimination* elim_ = nullptr;  // during a build in z
   std::vector<LinearRows> constraint_rows_;
   std::vector<RowBlock> in_blocks_;
+  std::vector<int> level_eq_, level_in_;  // rows per level of a hierarchical build
 };
 
 }  // namespace wbid

@@ -28,6 +28,13 @@ Task::Task(std::string name, double weight) : name_(std::move(name)) {
   set_weight(weight);
 }
 
+void Task::set_priority(int priority) {
+  if (priority < 0)
+    throw std::invalid_argument("wbid: task '" + name_ + "': priority must be >= 0 (0 is the highest), got " +
+                                std::to_string(priority));
+  priority_ = priority;
+}
+
 void Task::bind_robot(const RobotModel& robot) {
   robot_signature_ = robot.signature();
   robot_description_ = robot.description();

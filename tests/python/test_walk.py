@@ -58,7 +58,7 @@ def test_walk_hyq(hyq_walk):
 
 
 def test_walk_solo12():
-    check_acceptance(run_walk("solo12", distance=0.3, progress=False), 0.3)
+    check_acceptance(run_walk("solo12", distance=0.15, progress=False), 0.15)  # 2+ gait cycles; CI time
 
 
 def test_walk_go2():

@@ -1,5 +1,7 @@
 #pragma once
-// Task: a weighted cost weight · ‖diag(mask) (A y − b)‖² on the control variables.
+// Task: a weighted cost weight · ‖diag(mask) (A y − b)‖² on the control variables, at a priority
+// level (0 = the highest after the hard constraints; tasks of one level combine by their weights,
+// a level never degrades the levels above it: Controller, HierarchySolver).
 #include <cstdint>
 #include <string>
 
@@ -18,6 +20,13 @@ class Task {
   const std::string& name() const { return name_; }
   double weight() const { return weight_; }
   void set_weight(double weight);
+  /// Strict priority: 0 is the highest; larger numbers come after (any number of levels).
+  int priority() const { return priority_; }
+  /// Throws std::invalid_argument for a negative priority.
+  void set_priority(int priority);
+  /// Its rows are bands lower <= A y <= upper whose violation is the cost (InequalityTask),
+  /// not targets A y = b.
+  virtual bool is_inequality() const { return false; }
   /// Number of rows.
   virtual int dim() const = 0;
   /// Fills `rows` (A, b) for the current state; masked rows are zeroed. Called once per tick.
@@ -33,6 +42,7 @@ class Task {
  private:
   std::string name_;
   double weight_;
+  int priority_ = 0;
   std::uint64_t robot_signature_ = 0;  // 0: any robot
   std::string robot_description_;
 };

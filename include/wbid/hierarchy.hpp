@@ -1,0 +1,108 @@
+#pragma once
+// Strict priorities: levels of tasks solved as a cascade of QPs (lexicographic optimality).
+//
+// The hard constraints A x = b, l <= C x <= u hold at every level. Level k minimises
+//   ‖E_k x − e_k‖² + Σ_i w_i s_i²,   s = D_k x − clamp(D_k x, lower, upper)  (the violation)
+// over the solutions that keep every level above at its optimum. The residual E_j x − e_j of
+// a level being unique at its optimum (the cost is strictly convex in it), "at its optimum"
+// is E_j x = E_j x_j*: the cascade parametrises x = x0 + N u with N a basis of the null space
+// of the hard equalities and of the equality rows above (no growing stack of equalities), and
+// keeps the inequality rows above with their optimal violations as bounds,
+//   lower + s_j* <= D_j x <= upper + s_j*.
+// A level is never infeasible (its violation gives); only the hard constraints can be.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/QR>
+
+#include "wbid/solvers/qp_solver.hpp"
+
+namespace wbid {
+
+/// One priority level's rows in the QP's variables x.
+struct HierarchyLevel {
+  int priority = 0;
+  MatrixXd E;  // equality rows (the tasks' √weight folded in)
+  VectorXd e;
+  MatrixXd D;  // inequality rows
+  VectorXd lower, upper, slack_weight;
+  int eq_rows() const { return static_cast<int>(e.size()); }
+  int in_rows() const { return static_cast<int>(lower.size()); }
+  /// Sizes (no allocation when unchanged) and zeroes; bounds ±inf, slack weights 1.
+  void resize(int eq_rows, int in_rows, int n);
+};
+
+/// What a level achieved (Solution::levels).
+struct LevelReport {
+  int priority = 0;
+  /// ‖E x − e‖: the norm of the level's weighted equality rows (√ of their cost).
+  double residual = 0;
+  /// √(Σ w_i s_i²): the weighted violation of its inequality rows.
+  double violation = 0;
+  /// Inequality rows active in its QP: the hard ones, the levels above and its own.
+  int active_rows = 0;
+  int iterations = 0;
+  /// Wall time of the level (µs).
+  double time = 0;
+  /// Its QP was solved (false: the level kept the solution of the levels above; see message).
+  bool solved = false;
+};
+
+class HierarchySolver {
+ public:
+  /// `solver`: a backend name of available_solvers(); one instance per level (warm starts).
+  explicit HierarchySolver(std::string solver = default_solver());
+
+  /// Solves levels[0 .. count) in order over the hard constraints of `hard` (its H and g are
+  /// ignored). Returns the status of the hard constraints: not Solved when level 0's QP fails
+  /// (then x is zero). A later level that fails keeps the levels above's solution.
+  QpStatus solve(const QpProblem& hard, const std::vector<HierarchyLevel>& levels, int count, VectorXd& x,
+                 std::vector<LevelReport>& reports);
+
+  /// Weight of the proximal term λ/2 ‖Zᵀ(u − u_j)‖² that makes each level's Hessian definite
+  /// in the directions Z its equality rows leave flat, relative to the level's largest curvature
+  /// (u: the step from the levels above's solution; u_j: the last proximal iterate).
+  static constexpr double kProximal = 1e-4;
+  /// Proximal iterations per level at most, and their stop: a step below this (relative to u).
+  static constexpr int kMaxProximalSteps = 12;
+  static constexpr double kProximalTolerance = 1e-11;
+  /// Relative threshold of the rank decisions (null spaces): a level's directions weaker than
+  /// this (in singular value, relative to its strongest) count as flat, and stay free below.
+  static constexpr double kRankThreshold = 1e-7;
+
+ private:
+  // Everything whose size depends on the level: one per level, so that a tick like the last one
+  // allocates nothing.
+  struct Work {
+    std::unique_ptr<QpSolver> solver;
+    QpProblem qp;
+    QpResult result;
+    Eigen::ColPivHouseholderQR<MatrixXd> qr;
+    MatrixXd En, Dn, CN, FN, Q, Et, N;  // N: the null-space basis after this level
+    VectorXd er, hh, g0, center, flat_center;
+    int rank = 0;  // of En
+  };
+  bool setup_equalities(const QpProblem& hard);
+  /// The QP of one level in (u, s); returns its status.
+  QpStatus solve_level(Work& w, const QpProblem& hard, const HierarchyLevel& level, LevelReport& report);
+  /// Removes from N the directions of the level's equality rows (E N).
+  void shrink_null_space(Work& w);
+  /// Appends the level's inequality rows to the fixed ones, bounds shifted by their violation.
+  void fix_inequalities(const HierarchyLevel& level);
+  /// Σ w s² of the level's inequality rows at x0.
+  double violation(const HierarchyLevel& level);
+
+  std::string solver_name_;
+  std::vector<Work> work_;
+  Work eq_work_;  // the hard equalities' decomposition
+  const MatrixXd* N_ = nullptr;  // the current basis (n x r_)
+  MatrixXd identity_;
+  int n_ = 0, r_ = 0;
+  VectorXd x0_, row_values_, slack_;
+  MatrixXd F_;  // inequality rows of the levels above, with their bounds
+  VectorXd F_lo_, F_hi_;
+  int fixed_ = 0;
+};
+
+}  // namespace wbid

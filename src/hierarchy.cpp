@@ -1,0 +1,241 @@
+#include "wbid/hierarchy.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "reserve.hpp"
+
+namespace wbid {
+
+using detail::reserve;
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double micros(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+}  // namespace
+
+void HierarchyLevel::resize(int eq_rows, int in_rows, int n) {
+  E.resize(eq_rows, n);
+  E.setZero();
+  e.setZero(eq_rows);
+  D.resize(in_rows, n);
+  D.setZero();
+  lower.setConstant(in_rows, -std::numeric_limits<double>::infinity());
+  upper.setConstant(in_rows, std::numeric_limits<double>::infinity());
+  slack_weight.setOnes(in_rows);
+}
+
+HierarchySolver::HierarchySolver(std::string solver) : solver_name_(std::move(solver)) {
+  make_solver(solver_name_);  // throws for an unknown name
+}
+
+bool HierarchySolver::setup_equalities(const QpProblem& hard) {
+  const int n = hard.n(), m = hard.n_eq();
+  if (m == 0) {
+    if (identity_.rows() != n) identity_.setIdentity(n, n);
+    N_ = &identity_;
+    r_ = n;
+    x0_.setZero(n);
+    return true;
+  }
+  // Aᵀ P = Q R: x = Q₁ a + Q₂ c with R₁₁ᵀ a = (Pᵀ b)₁ (the first `rank` rows) and N = Q₂.
+  Work& w = eq_work_;
+  w.Et = hard.A.transpose();
+  w.qr.setThreshold(kRankThreshold);
+  w.qr.compute(w.Et);
+  const int rank = static_cast<int>(w.qr.rank());
+  w.Q.resize(n, n);
+  w.hh.resize(n);
+  w.qr.householderQ().evalTo(w.Q, w.hh);
+  w.er = w.qr.colsPermutation().transpose() * hard.b;
+  auto a = w.er.head(rank);
+  w.qr.matrixR().topLeftCorner(rank, rank).triangularView<Eigen::Upper>().transpose().solveInPlace(a);
+  x0_.noalias() = w.Q.leftCols(rank) * a;
+  w.N = w.Q.rightCols(n - rank);
+  N_ = &w.N;
+  r_ = n - rank;
+  // Inconsistent equalities (e.g. contacts that ask the impossible): no level can hold them.
+  row_values_.noalias() = hard.A * x0_;
+  row_values_ -= hard.b;
+  return row_values_.cwiseAbs().maxCoeff() <= 1e-9 * (1.0 + hard.b.cwiseAbs().maxCoeff());
+}
+
+QpStatus HierarchySolver::solve(const QpProblem& hard, const std::vector<HierarchyLevel>& levels, int count,
+                                VectorXd& x, std::vector<LevelReport>& reports) {
+  n_ = hard.n();
+  if (static_cast<int>(work_.size()) < count) work_.resize(count);
+  if (static_cast<int>(reports.size()) != count) reports.resize(count);
+  int in_total = 0;
+  for (int k = 0; k < count; ++k) in_total += levels[k].in_rows();
+  reserve(F_, in_total, n_);
+  reserve(F_lo_, in_total);
+  reserve(F_hi_, in_total);
+  fixed_ = 0;
+  QpStatus status = QpStatus::Solved;
+  if (!setup_equalities(hard)) status = QpStatus::Infeasible;
+  for (int k = 0; k < count && status == QpStatus::Solved; ++k) {
+    const auto t0 = Clock::now();
+    const HierarchyLevel& level = levels[k];
+    LevelReport& report = reports[k];
+    report = LevelReport{};
+    report.priority = level.priority;
+    Work& w = work_[k];
+    const QpStatus s = solve_level(w, hard, level, report);
+    if (s != QpStatus::Solved && k == 0) status = s;  // the hard constraints have no solution
+    report.solved = s == QpStatus::Solved;
+    row_values_.resize(level.eq_rows());
+    row_values_.noalias() = level.E * x0_;
+    row_values_ -= level.e;
+    report.residual = row_values_.norm();
+    report.violation = std::sqrt(violation(level));
+    fix_inequalities(level);
+    shrink_null_space(w);
+    report.time = micros(t0, Clock::now());
+  }
+  if (status != QpStatus::Solved) {
+    x.setZero(n_);
+    return status;
+  }
+  x = x0_;
+  return status;
+}
+
+QpStatus HierarchySolver::solve_level(Work& w, const QpProblem& hard, const HierarchyLevel& level,
+                                      LevelReport& report) {
+  const int r = r_, p = level.in_rows(), m = level.eq_rows();
+  if (r == 0 || (m == 0 && p == 0)) {  // nothing left to choose
+    w.En.resize(0, r);
+    return QpStatus::Solved;
+  }
+  const MatrixXd& N = *N_;
+  // The level's rows on u, x = x0 + N u.
+  w.En.resize(m, r);
+  w.En.noalias() = level.E * N;
+  w.er.resize(m);
+  w.er.noalias() = level.E * x0_;
+  w.er = level.e - w.er;
+  w.Dn.resize(p, r);
+  w.Dn.noalias() = level.D * N;
+  w.CN.resize(hard.n_in(), r);
+  w.CN.noalias() = hard.C * N;
+  w.FN.resize(fixed_, r);
+  w.FN.noalias() = F_.topRows(fixed_) * N;
+
+  // The directions the level's equality rows leave flat: null(En), from (En)ᵀ P = Q R (its last
+  // r − rank columns of Q; all of u without equality rows). shrink_null_space reuses them.
+  w.rank = 0;
+  if (m > 0) {
+    w.Et = w.En.transpose();
+    w.qr.setThreshold(kRankThreshold);
+    w.qr.compute(w.Et);
+    w.rank = static_cast<int>(w.qr.rank());
+    w.Q.resize(r, r);
+    w.hh.resize(r);
+    w.qr.householderQ().evalTo(w.Q, w.hh);
+  }
+  const int flat = r - w.rank;
+
+  const int n_in = hard.n_in() + fixed_ + p;
+  QpProblem& qp = w.qp;
+  qp.resize(r + p, 0, n_in);
+  // ‖En u − er‖² + Σ w s², halved (½ yᵀ H y + gᵀ y), and a proximal term in the flat directions.
+  auto Huu = qp.H.topLeftCorner(r, r);
+  Huu.selfadjointView<Eigen::Lower>().rankUpdate(w.En.transpose(), 2.0);
+  double curvature = 1.0;
+  for (int i = 0; i < r; ++i) curvature = std::max(curvature, Huu(i, i));
+  for (int i = 0; i < p; ++i) curvature = std::max(curvature, 2.0 * level.slack_weight[i]);
+  const double lambda = kProximal * curvature;
+  if (flat > 0 && m > 0)
+    Huu.selfadjointView<Eigen::Lower>().rankUpdate(w.Q.rightCols(flat), lambda);
+  else if (flat > 0)
+    Huu.diagonal().array() += lambda;
+  Huu.triangularView<Eigen::StrictlyUpper>() = Huu.transpose();
+  for (int i = 0; i < p; ++i) qp.H(r + i, r + i) = 2.0 * level.slack_weight[i];
+  qp.g.head(r).noalias() = -2.0 * w.En.transpose() * w.er;
+  // Rows: the hard inequalities, the levels above's, this level's (with its slacks).
+  int row = 0;
+  auto bounds = [&](const Eigen::Ref<const MatrixXd>& rows_x, const Eigen::Ref<const MatrixXd>& rows_u,
+                    const Eigen::Ref<const VectorXd>& lo, const Eigen::Ref<const VectorXd>& hi) {
+    const int k = static_cast<int>(rows_u.rows());
+    if (k == 0) return;
+    qp.C.block(row, 0, k, r) = rows_u;
+    auto shift = qp.l.segment(row, k);  // rows·x0, then the bounds minus it
+    shift.noalias() = rows_x * x0_;
+    qp.u.segment(row, k) = hi - shift;
+    qp.l.segment(row, k) = lo - shift;
+    row += k;
+  };
+  bounds(hard.C, w.CN, hard.l, hard.u);
+  bounds(F_.topRows(fixed_), w.FN, F_lo_.head(fixed_), F_hi_.head(fixed_));
+  const int own = row;
+  bounds(level.D, w.Dn, level.lower, level.upper);
+  for (int i = 0; i < p; ++i) qp.C(own + i, r + i) = -1.0;
+
+  if (!w.solver) w.solver = make_solver(solver_name_);
+  // Proximal point: min f(u) + λ/2 ‖Zᵀ(u − u_j)‖² (Z the flat directions, u_j the last iterate)
+  // converges to a minimiser of f, exact in the directions f leaves flat too, while each QP
+  // stays definite and well conditioned. Without flat directions: one solve.
+  w.g0 = qp.g.head(r);
+  w.center.setZero(r);
+  for (int it = 0; it < (flat > 0 ? kMaxProximalSteps : 1); ++it) {
+    w.solver->solve(qp, w.result);
+    report.iterations += w.result.iterations;
+    if (w.result.status != QpStatus::Solved) return w.result.status;
+    const auto u = w.result.y.head(r);
+    const double step = (u - w.center).cwiseAbs().maxCoeff();
+    w.center = u;
+    if (step <= kProximalTolerance * (1.0 + w.center.cwiseAbs().maxCoeff())) break;
+    if (m > 0) {
+      w.flat_center.resize(flat);
+      w.flat_center.noalias() = w.Q.rightCols(flat).transpose() * w.center;
+      qp.g.head(r) = w.g0;
+      qp.g.head(r).noalias() -= lambda * w.Q.rightCols(flat) * w.flat_center;
+    } else {
+      qp.g.head(r) = w.g0 - lambda * w.center;
+    }
+  }
+  report.active_rows = static_cast<int>((w.result.active.array() != 0).count());
+  x0_.noalias() += N * w.center;
+  return QpStatus::Solved;
+}
+
+double HierarchySolver::violation(const HierarchyLevel& level) {
+  const int p = level.in_rows();
+  if (p == 0) return 0.0;
+  slack_.resize(p);
+  slack_.noalias() = level.D * x0_;
+  double sum = 0;
+  for (int i = 0; i < p; ++i) {
+    const double v = slack_[i] - std::clamp(slack_[i], level.lower[i], level.upper[i]);
+    slack_[i] = v;
+    sum += level.slack_weight[i] * v * v;
+  }
+  return sum;  // slack_ keeps the violations for fix_inequalities
+}
+
+void HierarchySolver::fix_inequalities(const HierarchyLevel& level) {
+  // The optimal set of the level: its rows within their bounds shifted by the (unique) optimal
+  // violation s* (computed into slack_ by violation()).
+  const int p = level.in_rows();
+  if (p == 0) return;
+  F_.middleRows(fixed_, p) = level.D;
+  F_lo_.segment(fixed_, p) = level.lower + slack_.head(p);
+  F_hi_.segment(fixed_, p) = level.upper + slack_.head(p);
+  fixed_ += p;
+}
+
+void HierarchySolver::shrink_null_space(Work& w) {
+  // null(En): the flat directions solve_level found.
+  if (r_ == 0 || w.En.rows() == 0 || w.En.cols() != r_ || w.rank == 0) return;
+  const int rank = w.rank;
+  w.N.resize(n_, r_ - rank);
+  w.N.noalias() = *N_ * w.Q.rightCols(r_ - rank);
+  N_ = &w.N;
+  r_ -= rank;
+}
+
+}  // namespace wbid

@@ -1,0 +1,88 @@
+#include "wbid/tasks/inequality_tasks.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "wbid/robot_state.hpp"
+
+namespace wbid {
+
+void check_band(const std::string& owner, Eigen::Index n, const Eigen::Ref<const VectorXd>& lower,
+                const Eigen::Ref<const VectorXd>& upper) {
+  check_size((owner + " lower bound").c_str(), n, lower.size());
+  check_size((owner + " upper bound").c_str(), n, upper.size());
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (std::isnan(lower[i]) || std::isnan(upper[i]) || lower[i] > upper[i])
+      throw std::invalid_argument("wbid: " + owner + ": row " + std::to_string(i) + " needs lower <= upper (got " +
+                                  std::to_string(lower[i]) + " and " + std::to_string(upper[i]) + ")");
+}
+
+BandTask::BandTask(const RobotModel& robot, std::string name, const Eigen::Ref<const MatrixXd>& A,
+                   const Eigen::Ref<const VectorXd>& lower, const Eigen::Ref<const VectorXd>& upper, double weight)
+    : Task(std::move(name), weight), nv_(robot.nv()) {
+  bind_robot(robot);
+  set_matrix(A);
+  set_bounds(lower, upper);
+}
+
+void BandTask::set_matrix(const Eigen::Ref<const MatrixXd>& A) {
+  check_size(("BandTask '" + name() + "' matrix columns").c_str(), nv_, A.cols());
+  if (!A.allFinite()) throw std::invalid_argument("wbid: BandTask '" + name() + "' matrix is not finite");
+  if (lower_.size() && A.rows() != lower_.size())
+    check_size(("BandTask '" + name() + "' matrix rows").c_str(), lower_.size(), A.rows());
+  A_ = A;
+}
+
+void BandTask::set_bounds(const Eigen::Ref<const VectorXd>& lower, const Eigen::Ref<const VectorXd>& upper) {
+  check_band("BandTask '" + name() + "'", A_.rows(), lower, upper);
+  lower_ = lower;
+  upper_ = upper;
+}
+
+void BandTask::compute(const RobotState&, const ContactSet&, LinearRows& rows) {
+  rows.resize(dim(), nv_, 0, 0);
+  rows.A_qdd = A_;
+  rows.lower = lower_;
+  rows.upper = upper_;
+}
+
+JointRangeTask::JointRangeTask(const RobotModel& robot, std::string name, const std::vector<std::string>& joints,
+                               const Eigen::Ref<const VectorXd>& q_min, const Eigen::Ref<const VectorXd>& q_max,
+                               double dt, double weight)
+    : Task(std::move(name), weight), dt_(dt) {
+  bind_robot(robot);
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw std::invalid_argument("wbid: JointRangeTask '" + this->name() + "': dt must be > 0 s");
+  const int n = joints.empty() ? robot.na() : static_cast<int>(joints.size());
+  v_index_.resize(n);
+  q_index_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const int a = joints.empty() ? i : robot.actuated_index(joints[i]);
+    v_index_[i] = robot.base_dofs() + a;
+    q_index_[i] = robot.actuated_position_index()[a];
+    if (q_index_[i] < 0)
+      throw std::invalid_argument("wbid: JointRangeTask supports 1-DoF joints only ('" +
+                                  robot.actuated_joint_names()[a] + "' is not)");
+  }
+  set_range(q_min, q_max);
+}
+
+void JointRangeTask::set_range(const Eigen::Ref<const VectorXd>& q_min, const Eigen::Ref<const VectorXd>& q_max) {
+  check_band("JointRangeTask '" + name() + "'", v_index_.size(), q_min, q_max);
+  q_min_ = q_min;
+  q_max_ = q_max;
+}
+
+void JointRangeTask::compute(const RobotState& state, const ContactSet&, LinearRows& rows) {
+  const int n = dim();
+  rows.resize_selection(n, LinearRows::Selection::Qdd);
+  const double k = 2.0 / (dt_ * dt_);
+  for (int i = 0; i < n; ++i) {
+    rows.selection[i] = v_index_[i];
+    const double drift = state.q()[q_index_[i]] + dt_ * state.v()[v_index_[i]];
+    rows.lower[i] = k * (q_min_[i] - drift);  // ±inf stays ±inf
+    rows.upper[i] = k * (q_max_[i] - drift);
+  }
+}
+
+}  // namespace wbid
