@@ -59,9 +59,11 @@ bool HierarchySolver::setup_equalities(const QpProblem& hard) {
   N_ = &w.N;
   r_ = n - rank;
   // Inconsistent equalities (e.g. contacts that ask the impossible): no level can hold them.
-  row_values_.noalias() = hard.A * x0_;
-  row_values_ -= hard.b;
-  return row_values_.cwiseAbs().maxCoeff() <= 1e-9 * (1.0 + hard.b.cwiseAbs().maxCoeff());
+  reserve(row_values_, m);
+  auto residual = row_values_.head(m);
+  residual.noalias() = hard.A * x0_;
+  residual -= hard.b;
+  return residual.cwiseAbs().maxCoeff() <= 1e-9 * (1.0 + hard.b.cwiseAbs().maxCoeff());
 }
 
 QpStatus HierarchySolver::solve(const QpProblem& hard, const std::vector<HierarchyLevel>& levels, int count,
@@ -87,10 +89,11 @@ QpStatus HierarchySolver::solve(const QpProblem& hard, const std::vector<Hierarc
     const QpStatus s = solve_level(w, hard, level, report);
     if (s != QpStatus::Solved && k == 0) status = s;  // the hard constraints have no solution
     report.solved = s == QpStatus::Solved;
-    row_values_.resize(level.eq_rows());
-    row_values_.noalias() = level.E * x0_;
-    row_values_ -= level.e;
-    report.residual = row_values_.norm();
+    reserve(row_values_, level.eq_rows());  // (levels of other sizes: no reallocation)
+    auto residual = row_values_.head(level.eq_rows());
+    residual.noalias() = level.E * x0_;
+    residual -= level.e;
+    report.residual = residual.norm();
     report.violation = std::sqrt(violation(level));
     fix_inequalities(level);
     shrink_null_space(w);
@@ -206,12 +209,13 @@ QpStatus HierarchySolver::solve_level(Work& w, const QpProblem& hard, const Hier
 double HierarchySolver::violation(const HierarchyLevel& level) {
   const int p = level.in_rows();
   if (p == 0) return 0.0;
-  slack_.resize(p);
-  slack_.noalias() = level.D * x0_;
+  reserve(slack_, p);
+  auto slack = slack_.head(p);
+  slack.noalias() = level.D * x0_;
   double sum = 0;
   for (int i = 0; i < p; ++i) {
-    const double v = slack_[i] - std::clamp(slack_[i], level.lower[i], level.upper[i]);
-    slack_[i] = v;
+    const double v = slack[i] - std::clamp(slack[i], level.lower[i], level.upper[i]);
+    slack[i] = v;
     sum += level.slack_weight[i] * v * v;
   }
   return sum;  // slack_ keeps the violations for fix_inequalities

@@ -127,15 +127,18 @@ TEST(AllocationCounter, InterposerCounts) {
 
 class Allocations : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
+/// HyQ's crawl switches, weighted or with four strict levels (CoM ≻ swing foot ≻ trunk ≻ posture).
+void hyq_crawl_allocates_nothing(const std::string& solver, bool priorities) {
   RobotModel robot = load("/hyq_description/robots/hyq_no_sensors.urdf", "/hyq_description/srdf/hyq.srdf");
-  CoMPostureController setup(robot, GetParam(), 100.0, 20.0, "standing");
+  CoMPostureController setup(robot, solver, 100.0, 20.0, "standing");
   Controller& controller = setup.controller;
   CoMTask& com = *setup.com;
   const VectorXd& q0 = setup.q0;
   VectorXd &q = setup.q, &v = setup.v;
   const Vector3d& c0 = setup.c0;
-  controller.add_task(std::make_shared<FrameTask>(robot, "trunk", "trunk", 0.5, FrameTaskType::Orientation));
+  controller.add_task(std::make_shared<FrameTask>(robot, "trunk", "trunk", 0.5, FrameTaskType::Orientation),
+                      priorities ? 2 : 0);
+  if (priorities) setup.posture->set_priority(3);
   std::vector<std::shared_ptr<Contact>> contacts;
   std::vector<std::shared_ptr<FrameTask>> swings;
   for (const char* foot : kFeet) {
@@ -143,7 +146,9 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
     controller.add_contact(contacts.back());
     swings.push_back(std::make_shared<FrameTask>(robot, foot, std::string("swing:") + foot, 1.0,
                                                  FrameTaskType::Position));
+    swings.back()->set_priority(priorities ? 1 : 0);
   }
+  ASSERT_EQ(controller.hierarchical(), priorities);
 
   auto tick = [&](int k) {
     q.tail(12) = q0.tail(12) + 1e-3 * std::sin(0.01 * k) * VectorXd::Ones(12);
@@ -173,7 +178,13 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) {
       for (int foot : crawl_order) step_with(foot, 25);
     limits.run(tick);
   });
-  EXPECT_EQ(n, 0) << "heap allocations in 440 control steps";
+  EXPECT_EQ(n, 0) << "heap allocations in 440 control steps" << (priorities ? " (4 levels)" : "");
+}
+
+TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) { hyq_crawl_allocates_nothing(GetParam(), false); }
+
+TEST_P(Allocations, HyqHierarchyWithContactSwitchesAllocatesNothing) {
+  hyq_crawl_allocates_nothing(GetParam(), true);
 }
 
 TEST_P(Allocations, TalosStandingAllocatesNothing) {

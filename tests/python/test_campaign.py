@@ -3,6 +3,7 @@ local two-worker Dask cluster and on a process pool, which must give identical r
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -95,10 +96,39 @@ def test_campaign_with_an_injected_runner(tmp_path):
     ({"p": {"kind": "friction", "magnitudes": [1], "bisect": {"low": 0.1, "high": 1, "tolerance": 0.1}}},
      "exactly one of 'magnitudes'"),
     ({"p": {"kind": "latency", "magnitudes": [0.01], "seeds": 0}}, "scenarios.p.seeds: at least 1 seed"),
+    ({"p": {"kind": "slope", "direction": "up", "magnitudes": [5]}}, "scenarios.p.direction: one of forward"),
+    ({"p": {"kind": "slope", "bisect": {"low": 0, "high": 45, "tolerance": 1}}}, "scenarios.p: a slope must be below 45"),
 ])
 def test_spec_errors_name_the_key(scenarios, message):
     with pytest.raises(SpecError, match=message.replace("(", r"\(").replace(".", r"\.")):
         _spec(**scenarios)
+
+
+def test_slope_and_mass_error_scenarios_build_their_disturbances():
+    import numpy as np
+
+    from wbid.campaign.cases import walk_arguments
+    from wbid.campaign.scenarios import SCENARIOS, CaseSetup
+    from wbid.campaign.units import make_units
+    from wbid.robots import load_config
+    from wbid.sim.disturbances import Payload, Slope
+
+    assert (SCENARIOS["slope"].unit, SCENARIOS["slope"].harder) == ("deg", "up")
+    config = load_config("hyq")
+    setup = SCENARIOS["slope"].build(12.0, {"direction": 90.0}, np.random.default_rng(0), config)
+    assert isinstance(setup, CaseSetup) and not setup.run_kwargs
+    (slope,) = setup.disturbances
+    assert isinstance(slope, Slope) and (slope.angle, slope.direction) == (12.0, 90.0)
+    (payload,) = SCENARIOS["mass_error"].build(0.5, {}, np.random.default_rng(0), config).disturbances
+    assert isinstance(payload, Payload) and payload.mass == pytest.approx(0.5 * 60.978, rel=1e-4)
+    assert tuple(payload.offset) == (0.0, 0.0, 0.0)
+    # in a spec: nothing random, one seed; the case carries the direction to the disturbance
+    spec = _spec(s={"kind": "slope", "direction": "left", "bisect": {"low": 0, "high": 30, "tolerance": 1}},
+                 m={"kind": "mass_error", "magnitudes": [0.5, 1.0]})
+    assert [sc.seeds for sc in spec.scenarios] == [(0,), (0,)]
+    unit = make_units(spec)[0]
+    _, (slope,) = walk_arguments(dataclasses.replace(unit.case, magnitude=8.0), config)
+    assert (slope.angle, slope.direction) == (8.0, "left")
 
 
 def test_spec_errors_in_the_campaign_table():

@@ -1,16 +1,18 @@
 """Plant disturbances (wbid.sim.disturbances) against independent references: a payload against
 the same mass as a welded MuJoCo body, the floor friction against the sliding threshold of a
-box, the push trigger and direction against the planner phase that triggers it."""
+box, the push trigger and direction against the planner phase that triggers it, a slope's
+gravity vector."""
 
 from __future__ import annotations
 
+import math
 import types
 
 import mujoco
 import numpy as np
 import pytest
 
-from wbid.sim.disturbances import FloorFriction, Payload, Push, StepTerrain, set_floor_friction
+from wbid.sim.disturbances import FloorFriction, Payload, Push, Slope, StepTerrain, set_floor_friction
 
 
 @pytest.fixture(scope="module")
@@ -155,3 +157,34 @@ def test_step_terrain_raises_the_ground_ahead():
         assert 1.0 - d == pytest.approx(z, abs=1e-9)
     with pytest.raises(ValueError, match="not split"):
         StepTerrain(5.0, 0.04).setup(sim)
+
+
+@pytest.mark.parametrize("angle, direction, uphill", [
+    (10.0, "forward", (1.0, 0.0)), (20.0, "left", (0.0, 1.0)), (15.0, 135.0, (-0.5**0.5, 0.5**0.5)),
+    (-10.0, "right", (0.0, -1.0)),  # negative: descending to the right
+])
+def test_slope_tilts_gravity_downhill(angle, direction, uphill):
+    from wbid.sim import MujocoSim
+
+    sim = MujocoSim("hyq")  # its own: the slope changes the model's gravity
+    slope = Slope(angle, direction)
+    slope.setup(sim)
+    g = np.array(sim.model.opt.gravity)
+    assert np.linalg.norm(g) == pytest.approx(9.81, abs=1e-12)
+    assert math.degrees(math.acos(-g[2] / 9.81)) == pytest.approx(abs(angle), abs=1e-9)
+    # the horizontal part points down the slope: −uphill, of size |g| sin(angle)
+    u = np.array([*uphill, 0.0])
+    assert np.allclose(g[:2], -9.81 * math.sin(math.radians(angle)) * u[:2], atol=1e-9)
+    rec = slope.record()
+    assert rec["type"] == "slope" and rec["applied"] and np.allclose(rec["gravity"], g)
+    assert np.allclose(rec["uphill"], u, atol=1e-12)
+
+
+def test_slope_errors():
+    for angle in (45.0, -50.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="slope angle"):
+            Slope(angle)
+    for direction in ("up", "towards_foot", float("nan"), True, (1.0, 0.0)):
+        with pytest.raises(ValueError, match="slope direction"):
+            Slope(10.0, direction)
+    assert Slope(10.0).record()["applied"] is False

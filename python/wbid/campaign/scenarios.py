@@ -68,6 +68,21 @@ def _payload(magnitude, p, rng, config) -> CaseSetup:
     return CaseSetup(disturbances=[Payload(magnitude, offset=tuple(p["offset"]), radius=p["radius"])])
 
 
+def _mass_error(magnitude, p, rng, config) -> CaseSetup:
+    """The plant's trunk mass × (1 + ``magnitude``): a point payload at the trunk's CoM (its
+    inertia unchanged); the controller's model keeps the config's mass."""
+    from ..robots import build_model
+
+    return _payload(magnitude * float(build_model(config).inertias[1].mass), {"offset": [0.0, 0.0, 0.0], "radius": 0.0},
+                    rng, config)
+
+
+def _slope(magnitude, p, rng, config) -> CaseSetup:
+    from ..sim.disturbances import Slope
+
+    return CaseSetup(disturbances=[Slope(magnitude, direction=p["direction"])])
+
+
 def _friction(magnitude, p, rng, config) -> CaseSetup:
     from ..sim.disturbances import FloorFriction
 
@@ -134,7 +149,8 @@ _PUSH_PARAMS = dict(direction="towards_foot", frame="heading", duration=0.1, tim
 
 #: kind -> ScenarioKind. ``magnitude`` units: push N, payload kg, latency s, control_rate Hz,
 #: friction μ, soft_ground N/m per foot, step m, noise × the default sensor noise, combined_push N
-#: (a push on a walk with other imperfections, the ``with_*`` parameters).
+#: (a push on a walk with other imperfections, the ``with_*`` parameters), slope deg (uphill
+#: along ``direction``), mass_error the trunk's mass fraction added (0.5: +50 %).
 SCENARIOS: dict[str, ScenarioKind] = {
     "push": ScenarioKind("N", "up", dict(_PUSH_PARAMS), _push, random_params=("jitter_time", "jitter_angle"),
                          positive=False),
@@ -149,4 +165,6 @@ SCENARIOS: dict[str, ScenarioKind] = {
     "soft_ground": ScenarioKind("N/m", "down", dict(damping=200.0, impedance=0.3), _soft_ground),
     "step": ScenarioKind("m", "up", dict(ahead=0.05), _step, positive=False),
     "noise": ScenarioKind("×", "up", dict(estimator="ekf"), _noise, positive=False, always_random=True),
+    "slope": ScenarioKind("deg", "up", dict(direction="forward"), _slope, positive=False),
+    "mass_error": ScenarioKind("× trunk mass", "up", {}, _mass_error, positive=False),
 }

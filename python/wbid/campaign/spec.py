@@ -13,7 +13,8 @@
     video = false               # re-run the boundary failure of each scenario with a video
 
     [scenarios.push_lh]         # one table per scenario; the name is free
-    kind = "push"               # push, payload, latency, control_rate, friction, soft_ground, step, noise
+    kind = "push"               # push, payload, latency, control_rate, friction, soft_ground, step, noise,
+                                # combined_push, slope, mass_error
     foot = "lh_foot"            # the kind's own parameters (see docs/campaign.md)
     phase = 0.5
     bisect = { low = 0, high = 600, tolerance = 20 }   # or: magnitudes = [50, 100, 200]
@@ -122,6 +123,15 @@ def _seeds(value: Any, key: str) -> tuple:
 
 def _param(kind: str, name: str, value: Any, default: Any, key: str) -> Any:
     """A scenario parameter, checked against the type of its default."""
+    if name == "direction" and kind == "slope":
+        from ..sim.disturbances import SLOPE_DIRECTIONS
+
+        if isinstance(value, str) and value in SLOPE_DIRECTIONS:
+            return value
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return _number(value, key)
+        raise SpecError(f"{key}: one of {', '.join(SLOPE_DIRECTIONS)} or an angle (deg) from the heading, "
+                        f"got {value!r}")
     if name == "direction":
         from ..sim.disturbances import PUSH_DIRECTIONS
 
@@ -195,6 +205,8 @@ def _scenario(name: str, table: dict, default_seeds: tuple, key: str) -> Scenari
             raise SpecError(f"{key}.bisect: low must be < high, got [{low}, {high}]")
         tol = _number(b["tolerance"], f"{key}.bisect.tolerance", positive=True)
         bisect = (low, high, tol)
+    if kind == "slope" and max(magnitudes or bisect[:2]) >= 45.0:
+        raise SpecError(f"{key}: a slope must be below 45 deg, got {max(magnitudes or bisect[:2]):g}")
     goal = _number(table["goal"], f"{key}.goal") if "goal" in table else None
     seeds = _seeds(table["seeds"], f"{key}.seeds") if "seeds" in table else default_seeds
     if not sk.is_random(params):

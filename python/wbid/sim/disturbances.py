@@ -1,4 +1,4 @@
-"""Plant-side perturbations of a simulated walk: pushes, payloads, floor friction, a step.
+"""Plant-side perturbations of a simulated walk: pushes, payloads, floor friction, a step, a slope.
 
 They act on the *simulated* robot and world only (the controller's model and its friction cone
 are not told), and plug into :func:`wbid.walk.run_walk` (``disturbances=[...]``) through two
@@ -13,7 +13,9 @@ what it did in :meth:`record` (a JSON-friendly dict) for the campaign reports.
   ``body_ipos``, ``body_inertia``, ``body_iquat`` changed consistently).
 - :class:`FloorFriction`: the sliding friction coefficient of every foot/ground contact.
 - :class:`StepTerrain`: the ground beyond a line x = x0 raised by a height. It needs a
-  simulator whose ground is split at x0 (:meth:`StepTerrain.make_sim`); slopes are not built.
+  simulator whose ground is split at x0 (:meth:`StepTerrain.make_sim`).
+- :class:`Slope`: an infinite inclined plane rising along a heading direction, built by tilting
+  MuJoCo's gravity (``model.opt.gravity``) instead of the ground.
 """
 
 from __future__ import annotations
@@ -25,8 +27,8 @@ from typing import Optional, Sequence, Union
 import mujoco
 import numpy as np
 
-__all__ = ["Push", "Payload", "FloorFriction", "StepTerrain", "set_floor_friction", "ground_geoms",
-           "PUSH_DIRECTIONS"]
+__all__ = ["Push", "Payload", "FloorFriction", "StepTerrain", "Slope", "set_floor_friction", "ground_geoms",
+           "PUSH_DIRECTIONS", "SLOPE_DIRECTIONS"]
 
 # Named push directions in the heading frame (x forward, y left, z up).
 _HEADING_DIRECTIONS = {
@@ -322,3 +324,84 @@ class StepTerrain:
 
     def record(self) -> dict:
         return {"type": "step", "x0": self.x0, "height": self.height, "boxes": len(self._raised)}
+
+
+#: Named uphill directions of :class:`Slope` in the heading frame: degrees about the vertical
+#: from the trunk's forward axis (counter-clockwise, seen from above).
+SLOPE_DIRECTIONS = {"forward": 0.0, "left": 90.0, "backward": 180.0, "right": -90.0}
+
+
+@dataclasses.dataclass
+class Slope:
+    """An inclined plane of ``angle`` degrees rising along ``direction``: a name of
+    :data:`SLOPE_DIRECTIONS` or an angle (deg) about the vertical from the trunk's heading at
+    setup, counter-clockwise (90 = "left"). A negative ``angle`` descends that way.
+
+    Built by rotating MuJoCo's gravity (``sim.model.opt.gravity``) in :meth:`setup` about the
+    horizontal axis ẑ × u (u: the uphill direction) by ``angle``, its magnitude kept: on flat
+    ground this is physically the same as an infinite inclined plane (the ground, the robot
+    and gravity turned together; the floor's friction cone is unchanged), with the simulator's
+    world being the slope's frame. It starts at once at setup (after the settled start, at the
+    beginning of the initial dwell). Only the plant sees it: the controller's model keeps
+    gravity along −z of its world, an unmodelled slope, as for a robot that does not know the
+    terrain. On the true state the controller therefore plans and tracks as on level ground
+    and its gravity compensation misses the component ``|g| sin(angle)`` along the plane (a
+    constant downhill force of ``m |g| sin(angle)`` on the robot). The simulated IMU
+    (:mod:`wbid.sim.sensors`) reads MuJoCo's accelerations (``cacc`` includes the gravity set
+    here), so its accelerometer measures the tilted gravity. The EKF (gravity along −z of its
+    frame) could take the extra horizontal specific force as a roll/pitch of the trunk or as an
+    accelerometer bias; with the leg kinematics holding the attitude it takes it as a bias:
+    measured on HyQ's EKF crawl up 10° and 20° (``run_walk(estimator="ekf", seed=1)``, 0.15 m),
+    the estimated bias takes 98 % of ``|g| sin(angle)`` within 0.5 s and the estimated trunk
+    z axis stays within 5° of the simulator's (0.1° on flat ground), so on the estimated state
+    too the controller works in the slope's frame, not knowing the slope.
+
+    :meth:`record`: angle, direction, the uphill direction (world) and the gravity vector set.
+    """
+
+    angle: float
+    direction: Union[str, float] = "forward"
+
+    MAX_ANGLE = 45.0  # deg: |angle| must be below this
+
+    def __post_init__(self):
+        if not (isinstance(self.angle, (int, float)) and math.isfinite(self.angle)
+                and abs(self.angle) < self.MAX_ANGLE):
+            raise ValueError(f"slope angle must be a finite number of degrees with |angle| < {self.MAX_ANGLE:g}, "
+                             f"got {self.angle!r}")
+        if isinstance(self.direction, str):
+            if self.direction not in SLOPE_DIRECTIONS:
+                raise ValueError(f"slope direction {self.direction!r}: not one of {tuple(SLOPE_DIRECTIONS)} "
+                                 "or an angle (deg)")
+        elif isinstance(self.direction, bool) or not (isinstance(self.direction, (int, float))
+                                                       and math.isfinite(self.direction)):
+            raise ValueError(f"slope direction must be one of {tuple(SLOPE_DIRECTIONS)} or a finite angle (deg), "
+                             f"got {self.direction!r}")
+        self._uphill: Optional[np.ndarray] = None
+        self._gravity: Optional[np.ndarray] = None
+
+    def _heading_angle(self) -> float:
+        """The uphill direction in the heading frame (deg)."""
+        return SLOPE_DIRECTIONS[self.direction] if isinstance(self.direction, str) else float(self.direction)
+
+    def setup(self, sim) -> None:
+        yaw = _base_yaw(sim) + math.radians(self._heading_angle())
+        u = np.array([math.cos(yaw), math.sin(yaw), 0.0])  # uphill, horizontal
+        axis = np.cross([0.0, 0.0, 1.0], u)
+        rot = np.zeros(9)
+        quat = np.zeros(4)
+        mujoco.mju_axisAngle2Quat(quat, axis, math.radians(self.angle))
+        mujoco.mju_quat2Mat(rot, quat)
+        g = rot.reshape(3, 3) @ np.asarray(sim.model.opt.gravity, dtype=float)
+        sim.model.opt.gravity[:] = g
+        mujoco.mj_forward(sim.model, sim.data)
+        self._uphill, self._gravity = u, g
+
+    def apply(self, sim, t: float, ref) -> None:
+        pass
+
+    def record(self) -> dict:
+        applied = self._gravity is not None
+        return {"type": "slope", "angle": self.angle, "direction": self.direction, "applied": applied,
+                "uphill": [float(x) for x in self._uphill] if applied else None,
+                "gravity": [float(x) for x in self._gravity] if applied else None}
