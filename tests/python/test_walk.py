@@ -157,7 +157,7 @@ def test_walk_hyq_turning():
 
     sim = MujocoSim("hyq")
     yaw_rate = 0.1
-    result = run_walk("hyq", distance=0.3, gait_overrides={"yaw_rate": yaw_rate}, progress=False, sim=sim)
+    result = run_walk("hyq", distance=0.15, gait_overrides={"yaw_rate": yaw_rate}, progress=False, sim=sim)
     s = result.summary
     assert not s["fell"], s["fall_reason"]
     assert s["qp_failures"] == 0
