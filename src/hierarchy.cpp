@@ -117,17 +117,10 @@ QpStatus HierarchySolver::solve_level(Work& w, const QpProblem& hard, const Hier
   const MatrixXd& N = *N_;
   // The level's rows on u, x = x0 + N u.
   w.En.resize(m, r);
-  w.En.noalias() = level.E * N;
+  w.En.noalias() = level.E.lazyProduct(N);  // (small: no GEMM blocking overhead)
   w.er.resize(m);
   w.er.noalias() = level.E * x0_;
   w.er = level.e - w.er;
-  w.Dn.resize(p, r);
-  w.Dn.noalias() = level.D * N;
-  w.CN.resize(hard.n_in(), r);
-  w.CN.noalias() = hard.C * N;
-  w.FN.resize(fixed_, r);
-  w.FN.noalias() = F_.topRows(fixed_) * N;
-
   // The directions the level's equality rows leave flat: null(En), from (En)ᵀ P = Q R (its last
   // r − rank columns of Q; all of u without equality rows). shrink_null_space reuses them.
   w.rank = 0;
@@ -140,9 +133,19 @@ QpStatus HierarchySolver::solve_level(Work& w, const QpProblem& hard, const Hier
     w.hh.resize(r);
     w.qr.householderQ().evalTo(w.Q, w.hh);
   }
+  // The closed form when no inequality binds; but the level's QP is solved once for each shape
+  // first, so that a tick where a row binds later allocates nothing.
+  const int n_in = hard.n_in() + fixed_ + p;
+  const bool sized = w.solver && w.qp.n() == r + p && w.qp.n_in() == n_in;
+  if (sized && try_unconstrained(w, hard, level, report)) return QpStatus::Solved;
+  w.Dn.resize(p, r);
+  w.Dn.noalias() = level.D.lazyProduct(N);
+  w.CN.resize(hard.n_in(), r);
+  w.CN.noalias() = hard.C.lazyProduct(N);
+  w.FN.resize(fixed_, r);
+  w.FN.noalias() = F_.topRows(fixed_).lazyProduct(N);
   const int flat = r - w.rank;
 
-  const int n_in = hard.n_in() + fixed_ + p;
   QpProblem& qp = w.qp;
   qp.resize(r + p, 0, n_in);
   // ‖En u − er‖² + Σ w s², halved (½ yᵀ H y + gᵀ y), and a proximal term in the flat directions.
@@ -206,6 +209,57 @@ QpStatus HierarchySolver::solve_level(Work& w, const QpProblem& hard, const Hier
   return QpStatus::Solved;
 }
 
+bool HierarchySolver::try_unconstrained(Work& w, const QpProblem& hard, const HierarchyLevel& level,
+                                        LevelReport& report) {
+  // The level's least-squares step with the flat directions held (the proximal iteration's
+  // fixed point from u = 0), kept when it violates no inequality row: then it is the level's
+  // QP solution too (the problem is convex). Independent rows (rank = rows): R₁ᵀ w₁ = Pᵀ er, u =
+  // Q₁ w₁; no flat direction (rank = r): the normal equations EnᵀEn u = Enᵀ er.
+  const int m = level.eq_rows(), rank = w.rank;
+  if (m > 0 && rank != m && rank != r_) return false;
+  w.dx.setZero(n_);
+  if (m > 0) {
+    reserve(w.c, m);  // (grown, never shrunk: no reallocation when the levels' sizes alternate)
+    reserve(w.u, r_);
+    auto u = w.u.head(r_);
+    if (rank == m) {
+      auto c = w.c.head(m);
+      c.noalias() = w.qr.colsPermutation().transpose() * w.er;
+      w.qr.matrixR().topLeftCorner(rank, rank).triangularView<Eigen::Upper>().transpose().solveInPlace(c);
+      u.noalias() = w.Q.leftCols(rank) * c;
+    } else {
+      w.G.resize(r_, r_);
+      w.G.setZero();
+      w.G.selfadjointView<Eigen::Lower>().rankUpdate(w.En.transpose());
+      w.llt.compute(w.G);
+      if (w.llt.info() != Eigen::Success) return false;
+      u.noalias() = w.En.transpose() * w.er;
+      w.llt.solveInPlace(u);
+    }
+    w.dx.noalias() = *N_ * u;
+  }
+  w.dx += x0_;  // the candidate x
+  auto within = [&](const Eigen::Ref<const MatrixXd>& rows, const Eigen::Ref<const VectorXd>& lo,
+                    const Eigen::Ref<const VectorXd>& hi) {
+    const int k = static_cast<int>(rows.rows());
+    if (k == 0) return true;
+    reserve(w.values, k);
+    auto values = w.values.head(k);
+    values.noalias() = rows * w.dx;
+    for (int i = 0; i < k; ++i) {
+      const double tol = 1e-10 * (1.0 + std::abs(values[i]));
+      if (values[i] < lo[i] - tol || values[i] > hi[i] + tol) return false;
+    }
+    return true;
+  };
+  if (!within(hard.C, hard.l, hard.u) || !within(F_.topRows(fixed_), F_lo_.head(fixed_), F_hi_.head(fixed_)) ||
+      !within(level.D, level.lower, level.upper))
+    return false;
+  x0_ = w.dx;
+  report.active_rows = 0;
+  return true;
+}
+
 double HierarchySolver::violation(const HierarchyLevel& level) {
   const int p = level.in_rows();
   if (p == 0) return 0.0;
@@ -237,7 +291,7 @@ void HierarchySolver::shrink_null_space(Work& w) {
   if (r_ == 0 || w.En.rows() == 0 || w.En.cols() != r_ || w.rank == 0) return;
   const int rank = w.rank;
   w.N.resize(n_, r_ - rank);
-  w.N.noalias() = *N_ * w.Q.rightCols(r_ - rank);
+  w.N.noalias() = N_->lazyProduct(w.Q.rightCols(r_ - rank));
   N_ = &w.N;
   r_ -= rank;
 }

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 
 #include "wbid/solvers/qp_solver.hpp"
@@ -80,12 +81,16 @@ class HierarchySolver {
     QpResult result;
     Eigen::ColPivHouseholderQR<MatrixXd> qr;
     MatrixXd En, Dn, CN, FN, Q, Et, N;  // N: the null-space basis after this level
-    VectorXd er, hh, g0, center, flat_center;
+    VectorXd er, hh, g0, center, flat_center, c, u, dx, values;
     int rank = 0;  // of En
+    MatrixXd G;    // EnᵀEn of the closed form
+    Eigen::LLT<MatrixXd> llt;
   };
   bool setup_equalities(const QpProblem& hard);
   /// The QP of one level in (u, s); returns its status.
   QpStatus solve_level(Work& w, const QpProblem& hard, const HierarchyLevel& level, LevelReport& report);
+  /// The level's unconstrained least-squares step, kept (true) when no inequality row binds.
+  bool try_unconstrained(Work& w, const QpProblem& hard, const HierarchyLevel& level, LevelReport& report);
   /// Removes from N the directions of the level's equality rows (E N).
   void shrink_null_space(Work& w);
   /// Appends the level's inequality rows to the fixed ones, bounds shifted by their violation.

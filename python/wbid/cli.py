@@ -95,6 +95,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the state the controller reads: the simulator's (truth) or the EKF's on "
                         "simulated IMU, encoder and torque sensors (docs/estimation.md)")
     w.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the sensor noise (--estimator ekf)")
+    w.add_argument("--priorities", action="store_true",
+                   help="strict task priorities instead of weights: CoM > swing foot > trunk > posture "
+                        "(docs/hierarchy.md)")
     w.add_argument("--floor-friction", type=positive_float, default=None,
                    help="the simulated floor's friction coefficient (the controller keeps the config's)")
     from .soft.options import add_soft_arguments
@@ -268,7 +271,7 @@ def _walk(args, config) -> int:
         step_length=overrides.pop("step_length"), step_height=overrides.pop("step_height"),
         swing_duration=overrides.pop("swing_duration"), gait_overrides=overrides,
         estimator=None if args.estimator == "truth" else args.estimator, seed=args.seed,
-        disturbances=_floor(args),
+        disturbances=_floor(args), **({"priorities": True} if args.priorities else {}),
     )
     print(result.format_summary())  # before the figure: a failed plot must not lose it
     code = EXIT_OK if result.ok else EXIT_FAILED

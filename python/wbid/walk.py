@@ -117,6 +117,7 @@ def run_walk(
     gains: Optional[ControllerGains] = None,
     force_regularization: float = 0.5,
     friction_margin: float = 1.0,
+    priorities: bool = False,
     early_touchdown: bool = True,
     settled_start: bool = True,
     stop_on_fall: bool = True,
@@ -148,7 +149,8 @@ def run_walk(
     ``settled_start``: spawn with the feet pressed into the ground by their static
     penetration (see :func:`settled_configuration`) instead of just touching it.
     ``force_regularization``, ``friction_margin``: the controller's weights
-    (:class:`WalkController`).
+    (:class:`WalkController`). ``priorities``: strict priorities between its tasks instead of
+    weights (CoM ≻ swing foot ≻ trunk ≻ posture, docs/hierarchy.md).
     ``gait_overrides``: extra :class:`~wbid.gait.CrawlParams` fields (e.g. com_margin).
     ``controller_factory(config, urdf_text, **controller_kw)`` makes the controller (default
     :class:`WalkController`; e.g. one with compliant contacts, see :mod:`wbid.soft`).
@@ -211,6 +213,8 @@ def run_walk(
     sim = _make_sim(config, sim)
     ckw = dict(formulation=formulation, solver=solver, com_level=com_level, gains=gains,
                force_regularization=force_regularization, friction_margin=friction_margin)
+    if priorities:  # (only then: a controller_factory need not know the keyword)
+        ckw["priorities"] = True
     q0 = settled_configuration(sim, config, controller_factory=controller_factory, **ckw) if settled_start else reference_configuration(config, sim.pin_model)
     sim.reset(q0)
     dt = sim.timestep

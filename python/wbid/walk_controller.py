@@ -109,6 +109,8 @@ class WalkController:
             (default :data:`wbid.joint_friction.FRICTION_EPS`, 0.05 rad/s).
         friction_lead: T (s), how far ahead the velocity deciding the friction's sign is
             predicted (default :data:`wbid.joint_friction.FRICTION_LEAD`, 10 ms).
+        priorities: strict priorities instead of weights between the tasks (docs/hierarchy.md):
+            CoM ≻ swing foot ≻ trunk ≻ posture (the stance contacts are hard constraints).
 
     Usage: :meth:`start` once with the initial state, then per tick :meth:`set_reference` with
     the planner's reference and :meth:`step` (or :meth:`control`, both at once).
@@ -131,6 +133,7 @@ class WalkController:
         friction_compensation: bool = True,
         friction_eps: float = FRICTION_EPS,
         friction_lead: float = FRICTION_LEAD,
+        priorities: bool = False,
     ):
         import wbid
 
@@ -179,6 +182,12 @@ class WalkController:
             for f in self.feet
         }
         self.contacts = {f: self._make_contact(f) for f in self.feet}
+        self.priorities = bool(priorities)
+        if self.priorities:
+            for level, tasks in enumerate(([self.com_task], self.swing_tasks.values(), [self.trunk_task],
+                                           [self.posture_task])):
+                for task in tasks:
+                    task.priority = level
 
         self.effort_limit = np.array(self.robot.effort_limit)
         names = list(self.robot.actuated_joint_names)

@@ -57,6 +57,9 @@ void DaqpSolver::solve(const QpProblem& qp, QpResult& result) {
     s.lam.setZero(m);
     s.sense.setZero(m);
   }
+  // The same H and constraint rows as the last solve (a proximal step, a new reference): DAQP
+  // keeps its factorisations and updates the linear term and the bounds only.
+  const bool same_matrices = same_shape && s.H == qp.H && s.A.topRows(n_eq) == qp.A && s.A.bottomRows(n_in) == qp.C;
   // DAQP's "no bound" is ±1e30.
   s.H = qp.H;
   s.f = qp.g;
@@ -96,9 +99,9 @@ void DaqpSolver::solve(const QpProblem& qp, QpResult& result) {
     // Same shape: new data, the working set of the last solve is the starting guess. When that
     // set is empty, DAQP first checks the unconstrained optimum (one Cholesky factorisation, no M):
     // the common case of a standing robot whose limits and cones are all slack.
-    const int flag = daqp_update_ldp(
-        DAQP_UPDATE_Rinv + DAQP_UPDATE_M + DAQP_UPDATE_v + DAQP_UPDATE_d + DAQP_UPDATE_unconstrained,
-        &s.work, &s.problem);
+    const int matrices = same_matrices ? 0 : DAQP_UPDATE_Rinv + DAQP_UPDATE_M;
+    const int flag = daqp_update_ldp(matrices + DAQP_UPDATE_v + DAQP_UPDATE_d + DAQP_UPDATE_unconstrained,
+                                     &s.work, &s.problem);
     if (flag < 0) {
       result.status = QpStatus::Infeasible;
       result.y.setZero(n);

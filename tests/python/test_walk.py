@@ -169,3 +169,13 @@ def test_walk_hyq_turning():
     planned = yaw_rate * result.params.n_cycles * result.params.cycle_duration(4)
     assert planned > 0.2
     assert yaw == pytest.approx(planned, rel=0.2)
+
+
+def test_walk_hyq_with_priorities():
+    """The crawl with strict priorities (CoM ≻ swing foot ≻ trunk ≻ posture) walks as well as the
+    weighted one: every tick solved as a four-level hierarchy (three without a swing foot)."""
+    levels = set()
+    r = run_walk("hyq", distance=0.15, priorities=True, progress=False,
+                 callback=lambda tick, wc, sol: levels.add(len(sol.levels)))
+    check_acceptance(r, 0.15)
+    assert levels == {3, 4}
