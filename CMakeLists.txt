@@ -54,6 +54,7 @@ add_library(wbid SHARED
   src/controller.cpp
   src/controller_relaxed.cpp
   src/controller_hierarchy.cpp
+  src/controller_reports.cpp
 )
 add_library(wbid::wbid ALIAS wbid)
 target_include_directories(wbid PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -252,12 +252,7 @@ Solution& Controller::solve_qp() {
       sol->timings.build += t.build;
       sol->timings.solve += t.solve;
     }
-    sol->timings.update = update_time_;
-    if (sol->ok() || sol->status == SolveStatus::Relaxed) {
-      for (int i = 0; i < contacts_.size(); ++i) contacts_[i].advance(sol->qdd);
-      friction_margin_->remember(contacts_, sol->f);
-    }
-    return *sol;
+    return finish(*sol);
   }
   Solution* sol = nullptr;
   Timings before;  // of this tick's work outside the returned solve
@@ -299,12 +294,7 @@ Solution& Controller::solve_qp() {
   }
   sol->timings.build += before.build;
   sol->timings.solve += before.solve;
-  sol->timings.update = update_time_;
-  if (sol->ok() || sol->status == SolveStatus::Relaxed) {
-    for (int i = 0; i < contacts_.size(); ++i) contacts_[i].advance(sol->qdd);
-    friction_margin_->remember(contacts_, sol->f);
-  }
-  return *sol;
+  return finish(*sol);
 }
 
 bool Controller::satisfies_constraints(const Solution& sol) const {
@@ -312,6 +302,30 @@ bool Controller::satisfies_constraints(const Solution& sol) const {
     if (constraints_[i]->enabled() && screened_rows_[i].max_violation(sol.qdd, sol.tau, sol.f) > 1e-9)
       return false;
   return true;
+}
+
+Solution* Controller::start_solution(Workspace& ws, double build_time) {
+  Solution& sol = ws.solution;
+  sol.timings = {};
+  sol.timings.build = build_time;
+  sol.iterations = 0;
+  sol.objective = 0;
+  input_error_ = false;
+  if (!joint_limits_->enabled() || joint_limits_->conflicting_joint() < 0) return nullptr;
+  const int j = joint_limits_->conflicting_joint();
+  return &fail(ws, SolveStatus::Infeasible,
+               "joint limits conflict at joint '" + robot_.actuated_joint_names()[j] + "': the " +
+                   joint_limits_->bound_source(j, false) + " limit's lower bound on q̈ exceeds the " +
+                   joint_limits_->bound_source(j, true) + " limit's upper bound");
+}
+
+Solution& Controller::finish(Solution& sol) {
+  sol.timings.update = update_time_;
+  if (sol.ok() || sol.status == SolveStatus::Relaxed) {
+    for (int i = 0; i < contacts_.size(); ++i) contacts_[i].advance(sol.qdd);
+    friction_margin_->remember(contacts_, sol.f);
+  }
+  return sol;
 }
 
 Solution& Controller::solve_in(Workspace& ws, const std::vector<std::shared_ptr<Constraint>>& constraints) {
@@ -323,18 +337,7 @@ Solution& Controller::solve_in(Workspace& ws, const std::vector<std::shared_ptr<
   const bool in_z =
       ws.formulation.build(state_, contacts_, tasks_, constraints, qp, ws.eliminate ? &ws.elimination : nullptr);
   const auto t1 = Clock::now();
-  sol.timings = {};
-  sol.timings.build = micros(t0, t1);
-  sol.iterations = 0;
-  sol.objective = 0;
-  input_error_ = false;
-  if (joint_limits_->enabled() && joint_limits_->conflicting_joint() >= 0) {
-    const int j = joint_limits_->conflicting_joint();
-    return fail(ws, SolveStatus::Infeasible,
-                "joint limits conflict at joint '" + robot_.actuated_joint_names()[j] + "': the " +
-                    joint_limits_->bound_source(j, false) + " limit's lower bound on q̈ exceeds the " +
-                    joint_limits_->bound_source(j, true) + " limit's upper bound");
-  }
+  if (Solution* conflict = start_solution(ws, micros(t0, t1))) return *conflict;
   // A NaN or an infinity anywhere makes the sum non-finite (a vectorised sum; allFinite is not).
   input_error_ = true;
   if (!std::isfinite(qp.H.sum() + qp.g.sum() + qp.A.sum() + qp.b.sum() + qp.C.sum()))
@@ -388,32 +391,6 @@ Solution& Controller::solve_in(Workspace& ws, const std::vector<std::shared_ptr<
   sol.status = SolveStatus::Solved;
   sol.message.clear();
   return sol;
-}
-
-VectorXd Controller::contact_force(const std::string& name) const {
-  const int i = contacts_.index(name);
-  if (i < 0) throw std::invalid_argument("wbid: no active contact named '" + name + "'" + contact_names_hint());
-  const Contact& c = contacts_[i];
-  if (solution_->f.size() != contacts_.nf()) return VectorXd::Zero(c.net_force_dim());
-  return c.net_force_map() * solution_->f.segment(contacts_.offset(i), c.force_dim());
-}
-
-std::vector<ActiveConstraint> Controller::active_constraints() const {
-  std::vector<ActiveConstraint> out;
-  if (!solution_->ok() || !current_) return out;
-  const QpResult& result = current_->result;
-  for (const auto& block : current_->formulation.inequality_blocks())
-    for (int r = 0; r < block.size; ++r) {
-      const int side = result.active.size() > block.start + r ? result.active[block.start + r] : 0;
-      if (side == 0) continue;
-      ActiveConstraint a;
-      a.block = block.name();
-      a.row = r;
-      a.upper = side > 0;
-      if (block.constraint) a.source = block.constraint->bound_source(r, a.upper);
-      out.push_back(a);
-    }
-  return out;
 }
 
 }  // namespace wbid

@@ -59,15 +59,7 @@ Solution& Controller::solve_hierarchy(unsigned mask) {
                                          ws.eliminate ? &ws.elimination : nullptr, &levels);
   for (int k = 0; k < num_levels_; ++k) ws.levels[k].priority = level_priority_[k];
   const auto t1 = Clock::now();
-  sol.timings = {};
-  sol.timings.build = micros(t0, t1);
-  sol.iterations = 0;
-  sol.objective = 0;
-  input_error_ = false;
-  if (joint_limits_->enabled() && joint_limits_->conflicting_joint() >= 0)
-    return fail(ws, SolveStatus::Infeasible,
-                "joint limits conflict at joint '" + robot_.actuated_joint_names()[joint_limits_->conflicting_joint()] +
-                    "'");
+  if (Solution* conflict = start_solution(ws, micros(t0, t1))) return *conflict;
   // The user's numbers reach the levels' rows (references, weights) and the hard rows.
   input_error_ = true;
   const QpProblem& qp = ws.qp;

@@ -158,6 +158,10 @@ class Controller {
   Workspace* find_workspace(unsigned constraints_mask, bool relaxed = false, bool hierarchy = false);
   Workspace& workspace(unsigned constraints_mask, bool relaxed = false, bool hierarchy = false);  // found or made
   Solution& fail(Workspace& ws, SolveStatus status, const std::string& message);
+  /// Resets the workspace's solution for a solve; the failed one when the joint limits conflict.
+  Solution* start_solution(Workspace& ws, double build_time);
+  /// The tick's end: the timings' update, the contacts' and the friction margin's memory.
+  Solution& finish(Solution& sol);
   Solution& solve_qp();
   /// Builds and solves the QP of `ws` with `constraints`; checks and recovers the solution.
   Solution& solve_in(Workspace& ws, const std::vector<std::shared_ptr<Constraint>>& constraints);
