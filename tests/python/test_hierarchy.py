@@ -262,3 +262,20 @@ def test_priority_api_and_errors():
         wbid.JointRangeTask(robot, "bad", [], np.zeros(3), np.ones(3))
     ctrl.task("posture").priority = 0
     assert not ctrl.hierarchical and ctrl.step(q0, np.zeros(robot.nv)).levels == []
+
+
+def test_talos_reach_keeps_the_com_with_priorities():
+    """examples/talos_reach.py, 0.5 s: the hand out of reach drags the CoM of the weighted
+    controller; with CoM ≻ torso ≻ hand ≻ posture the CoM stays put and the hand still moves."""
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[2] / "examples" / "talos_reach.py"
+    spec = importlib.util.spec_from_file_location("talos_reach", path)
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    weighted, strict = example.simulate(False, 0.5), example.simulate(True, 0.5)
+    assert weighted["failed"] is None and strict["failed"] is None
+    assert strict["com_err"].max() < 1e-3
+    assert weighted["com_err"][-1] > 20 * strict["com_err"].max() and weighted["com_err"][-1] > 0.01
+    assert strict["hand_err"][-1] < strict["hand_err"][0] - 0.2  # it reached as far as balance allows
