@@ -131,6 +131,40 @@ def test_slope_and_mass_error_scenarios_build_their_disturbances():
     assert (slope.angle, slope.direction) == (8.0, "left")
 
 
+def test_ekf_campaign_seeds_choose_the_sensor_noise_draw():
+    from wbid.campaign.cases import walk_arguments
+    from wbid.campaign.units import make_units
+    from wbid.robots import load_config
+
+    config = load_config("hyq")
+    scenarios = {"f": {"kind": "friction", "bisect": {"low": 0.1, "high": 0.8, "tolerance": 0.1}},
+                 "l": {"kind": "latency", "magnitudes": [0.01, 0.02]},
+                 "p": {"kind": "push", "direction": "left", "time": 0.5, "jitter_time": 0.01, "magnitudes": [100]},
+                 "n": {"kind": "noise", "magnitudes": [1.0]}}
+
+    def run_seeds(controller):
+        data = {"campaign": {"name": "t", "robot": "hyq", "distance": 0.15, "seeds": 3, "controller": controller},
+                "scenarios": scenarios}
+        spec = parse_spec(data, "t.toml")
+        out = {}
+        for u in make_units(spec):
+            kw, _ = walk_arguments(dataclasses.replace(u.case, magnitude=u.case.magnitude or 0.5), config)
+            out.setdefault(u.scenario, []).append((u.seed, kw.get("estimator"), kw.get("seed")))
+        return {sc.name: sc.seeds for sc in spec.scenarios}, out
+
+    seeds, kws = run_seeds({"estimator": "ekf"})
+    assert seeds == {"f": (0, 1, 2), "l": (0, 1, 2), "p": (0, 1, 2), "n": (0, 1, 2)}  # every seed runs
+    for name in "flp":  # the case seed is the sensor-noise seed, in every case of a seed
+        assert sorted(set(kws[name])) == [(0, "ekf", 0), (1, "ekf", 1), (2, "ekf", 2)]
+    noise = [s for _, _, s in kws["n"]]  # the noise scenario keeps its own draw per seed
+    assert len(set(noise)) == 3 and noise != [0, 1, 2]
+    # on the true state: unchanged (nothing random runs one seed; no estimator, no seed argument)
+    seeds, kws_truth = run_seeds({})
+    assert seeds == {"f": (0,), "l": (0,), "p": (0, 1, 2), "n": (0, 1, 2)}
+    assert all(k[1:] == (None, None) for name in "flp" for k in kws_truth[name])
+    assert [s for _, _, s in kws_truth["n"]] == noise
+
+
 def test_spec_errors_in_the_campaign_table():
     with pytest.raises(SpecError, match=r"campaign\.survival: 'no_fall' or 'checks'"):
         parse_spec({"campaign": {"survival": "alive"}, "scenarios": {"f": {"kind": "friction", "magnitudes": [1]}}})

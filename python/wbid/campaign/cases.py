@@ -17,7 +17,7 @@ import numpy as np
 
 from .scenarios import SCENARIOS
 
-__all__ = ["Case", "CaseOutcome", "run_case", "case_rng"]
+__all__ = ["Case", "CaseOutcome", "run_case", "case_rng", "sensor_seed"]
 
 # Wall-clock entries of a walk summary: they differ from run to run.
 _TIMING_KEYS = ("wall_time", "step_time_median_us", "step_time_p99_us")
@@ -67,6 +67,14 @@ def case_rng(scenario: str, seed: int) -> np.random.Generator:
     return np.random.default_rng([int(seed), zlib.crc32(scenario.encode())])
 
 
+def sensor_seed(seed: int) -> int:
+    """run_walk's sensor-noise ``seed`` of a case of campaign seed ``seed`` whose controller reads
+    the estimator and whose scenario sets no noise seed itself (the ``noise`` scenario draws its
+    own): the campaign seed itself, so seed k's noise is ``wbid walk --estimator ekf --seed k``'s
+    and the same in every scenario and at every magnitude."""
+    return int(seed)
+
+
 def _clean(value):
     """JSON-friendly copy: numpy scalars / arrays to Python, NaN / inf to None."""
     if isinstance(value, dict):
@@ -98,6 +106,8 @@ def walk_arguments(case: Case, config, **extra):
 
         kw["controller_factory"] = functools.partial(WalkController, **controller)
     kw.update(setup.run_kwargs)
+    if kw.get("estimator") not in (None, "truth") and "seed" not in setup.run_kwargs:
+        kw["seed"] = sensor_seed(case.seed)  # the seed chooses the sensor-noise draw
     kw.update(extra)
     return kw, setup.disturbances
 

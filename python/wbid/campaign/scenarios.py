@@ -2,7 +2,8 @@
 
 Each :class:`ScenarioKind` has a unit, the direction that is harder ("up": larger is worse;
 "down": smaller is worse), its parameters with their defaults, which of them make a case
-random (jitters; a scenario without any runs one seed: every seed would give the same walk),
+random (jitters; a scenario without any runs one seed: every seed would give the same walk —
+unless the campaign's controller reads the EKF, whose sensor noise each seed draws anew),
 and ``build(magnitude, params, rng, config)`` returning a :class:`CaseSetup` — keyword
 arguments of :func:`wbid.walk.run_walk` and plant disturbances (:mod:`wbid.sim.disturbances`).
 Adding a scenario is one entry of :data:`SCENARIOS`.

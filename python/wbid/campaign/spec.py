@@ -6,7 +6,9 @@
     name = "quick"              # default: the file's stem
     robot = "hyq"               # bundled config or a TOML path (relative to the spec's folder)
     distance = 0.15             # m per case (or: steps = 4); 0 = stand in place (≈ 1 s)
-    seeds = 5                   # number of seeds (0..n-1) or a list of seeds
+    seeds = 5                   # number of seeds (0..n-1) or a list of seeds; a scenario with
+                                # nothing random runs the first only, unless the controller
+                                # reads the EKF (every seed another sensor-noise draw)
     survival = "no_fall"        # or "checks": also the robot config's [checks] (result.ok)
     gait = { swing_duration = 0.25 }   # optional CrawlParams overrides
     controller = { friction_margin = 0.0 }   # optional WalkController arguments (a variant)
@@ -167,7 +169,9 @@ def _magnitude(value, key: str, positive: bool) -> float:
     return _number(value, key, positive=positive, nonneg=not positive)
 
 
-def _scenario(name: str, table: dict, default_seeds: tuple, key: str) -> ScenarioSpec:
+def _scenario(name: str, table: dict, default_seeds: tuple, key: str, estimated: bool = False) -> ScenarioSpec:
+    """``estimated``: the campaign's controller reads the EKF's state, so every seed is another
+    sensor-noise draw and each scenario runs all its seeds."""
     table = _table(table, key)
     kind = table.get("kind")
     if kind not in SCENARIOS:
@@ -209,7 +213,7 @@ def _scenario(name: str, table: dict, default_seeds: tuple, key: str) -> Scenari
         raise SpecError(f"{key}: a slope must be below 45 deg, got {max(magnitudes or bisect[:2]):g}")
     goal = _number(table["goal"], f"{key}.goal") if "goal" in table else None
     seeds = _seeds(table["seeds"], f"{key}.seeds") if "seeds" in table else default_seeds
-    if not sk.is_random(params):
+    if not (estimated or sk.is_random(params)):
         seeds = seeds[:1]  # nothing random: every seed would run the same walk
     return ScenarioSpec(name, kind, params, seeds, magnitudes, bisect, goal)
 
@@ -252,11 +256,12 @@ def _parse(data: dict, source: str, base_dir: Optional[pathlib.Path]) -> Campaig
     tables = _table(data.get("scenarios", {}), "scenarios")
     if not tables:
         raise SpecError("scenarios: no scenario (add a [scenarios.NAME] table)")
-    scenarios = tuple(_scenario(n, t, seeds, f"scenarios.{n}") for n, t in tables.items())
+    controller = _controller(_table(c.get("controller", {}), "campaign.controller"))
+    estimated = controller.get("estimator") == "ekf"
+    scenarios = tuple(_scenario(n, t, seeds, f"scenarios.{n}", estimated) for n, t in tables.items())
     name = c.get("name", pathlib.Path(source).stem)
     if not isinstance(name, str) or not name:
         raise SpecError(f"campaign.name: a non-empty string, got {name!r}")
-    controller = _controller(_table(c.get("controller", {}), "campaign.controller"))
     spec = CampaignSpec(name, robot, distance, steps, survival, gait, scenarios, video, source, controller)
     _check_against_robot(spec)
     return spec
