@@ -10,9 +10,11 @@ using namespace detail;
 
 bool Controller::hierarchical() const {
   const int users = static_cast<int>(tasks_.size()) - kRegularizationTasks;
+  int first = -1;  // the priority of the first weighted task
   for (int i = 0; i < users; ++i) {
     if (tasks_[i]->weight() == 0.0) continue;
-    if (tasks_[i]->is_inequality() || tasks_[i]->priority() != tasks_[0]->priority()) return true;
+    if (first < 0) first = tasks_[i]->priority();
+    if (tasks_[i]->is_inequality() || tasks_[i]->priority() != first) return true;
   }
   return false;
 }

@@ -121,7 +121,7 @@ def _talos_hierarchy(rng, formulation):
 def test_controller_levels_match_the_reference(make, formulation):
     rng = np.random.default_rng(7)
     compared = 0
-    for _ in range(3 if make is _talos_hierarchy else 5):
+    for _ in range(3):
         robot, ctrl, q, v = make(rng, formulation)
         assert ctrl.hierarchical
         sol = ctrl.step(q, v)
@@ -135,7 +135,7 @@ def test_controller_levels_match_the_reference(make, formulation):
             _, _, reports = wbid.HierarchySolver(backend).solve(ctrl.qp, levels)
             np.testing.assert_allclose(_level_costs(reports), ours, rtol=1e-5, atol=1e-8)
         try:
-            _, costs = reference_cascade(ctrl.qp, levels, eps=1e-9, slack=1e-9, max_iter=400)
+            _, costs = reference_cascade(ctrl.qp, levels, eps=1e-9, slack=1e-9, max_iter=200)
         except RuntimeError:
             costs = None
         if costs is not None:

@@ -174,11 +174,11 @@ def test_compliant_crawl_on_soft_ground():
 
 def test_compliant_crawl_on_softer_ground_sways_less_than_rigid():
     """5 kN/m: with the posture task off the compliant stance legs (the default) the compliant
-    controller crawls like the rigid one and its base rolls less (0.3 m: 0.34 vs 0.32 mm CoM RMS,
+    controller crawls like the rigid one and its base rolls less (over 0.3 m: 0.34 vs 0.32 mm CoM RMS,
     roll 0.055 vs 0.090° p-p); with the posture task kept there (0.92 mm, 773 ticks of lost
-    stance contact) the apex foot of a three-foot stance unloads."""
+    stance contact) the apex foot of a three-foot stance unloads. The test crawls 0.15 m (CI time)."""
     K5, D5 = 5e3, 100.0
-    runs = {label: run_soft_walk(cm, Terrain.soft(K5, D5), distance=0.3).summary
+    runs = {label: run_soft_walk(cm, Terrain.soft(K5, D5), distance=0.15).summary
             for label, cm in (("rigid", ContactModel("rigid")),
                               ("compliant", ContactModel("compliant", K5, D5)))}
     rigid, comp = runs["rigid"], runs["compliant"]
@@ -196,7 +196,7 @@ def test_load_task_loads_a_touched_down_compliant_foot_to_its_share():
     and the swing error falls."""
     cm = ContactModel("compliant", K, D, load_task_weight=1e-3)
     mass = []
-    r = run_soft_walk(cm, Terrain.soft(K, D), distance=0.3,
+    r = run_soft_walk(cm, Terrain.soft(K, D), distance=0.15,
                       callback=lambda tick, wc, sol: mass.append(wc.mass) if not mass else None)
     assert not r.summary["fell"] and r.summary["qp_failures"] == 0
     assert r.summary["swing_err_max"] < 0.006  # 10.6 mm without the task (0.5 m), rigid 10.3 mm

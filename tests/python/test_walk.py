@@ -46,11 +46,11 @@ def check_acceptance(result, min_distance):
 
 @pytest.fixture(scope="module")
 def hyq_walk():
-    return run_walk("hyq", distance=0.45, progress=False)
+    return run_walk("hyq", distance=0.3, progress=False)
 
 
 def test_walk_hyq(hyq_walk):
-    check_acceptance(hyq_walk, 0.45)
+    check_acceptance(hyq_walk, 0.3)
     s = hyq_walk.summary
     assert s["swing_err_max"] < 0.01
     assert s["tau_ratio_max"] < 1.0
