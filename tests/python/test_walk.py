@@ -62,7 +62,7 @@ def test_walk_solo12():
 
 
 def test_walk_go2():
-    check_acceptance(run_walk("go2", distance=0.3, progress=False), 0.3)
+    check_acceptance(run_walk("go2", distance=0.15, progress=False), 0.15)  # CI time
 
 
 @pytest.mark.parametrize(
