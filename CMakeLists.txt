@@ -31,6 +31,7 @@ add_library(wbid SHARED
   src/linear_rows.cpp
   src/tasks/task.cpp
   src/tasks/posture_task.cpp
+  src/tasks/joint_selection.cpp
   src/tasks/frame_task.cpp
   src/tasks/com_task.cpp
   src/tasks/regularization_tasks.cpp

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "wbid/robot_state.hpp"
+#include "joint_selection.hpp"
 
 namespace wbid {
 
@@ -53,17 +54,7 @@ JointRangeTask::JointRangeTask(const RobotModel& robot, std::string name, const 
   bind_robot(robot);
   if (!(dt > 0) || !std::isfinite(dt))
     throw std::invalid_argument("wbid: JointRangeTask '" + this->name() + "': dt must be > 0 s");
-  const int n = joints.empty() ? robot.na() : static_cast<int>(joints.size());
-  v_index_.resize(n);
-  q_index_.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const int a = joints.empty() ? i : robot.actuated_index(joints[i]);
-    v_index_[i] = robot.base_dofs() + a;
-    q_index_[i] = robot.actuated_position_index()[a];
-    if (q_index_[i] < 0)
-      throw std::invalid_argument("wbid: JointRangeTask supports 1-DoF joints only ('" +
-                                  robot.actuated_joint_names()[a] + "' is not)");
-  }
+  select_joints(robot, joints, "JointRangeTask '" + this->name() + "'", v_index_, q_index_);
   set_range(q_min, q_max);
 }
 

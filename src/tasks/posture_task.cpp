@@ -3,34 +3,15 @@
 #include <stdexcept>
 
 #include "wbid/robot_state.hpp"
+#include "joint_selection.hpp"
 
 namespace wbid {
 
-namespace {
-int selection_size(const RobotModel& robot, const std::vector<std::string>& joints) {
-  return joints.empty() ? robot.na() : static_cast<int>(joints.size());
-}
-}  // namespace
-
 PostureTask::PostureTask(const RobotModel& robot, std::string name, double weight,
                          const std::vector<std::string>& joints)
-    : TrackingTask(std::move(name), weight, selection_size(robot, joints)) {
+    : TrackingTask(std::move(name), weight, selected_joint_count(robot, joints)) {
   bind_robot(robot);
-  for (size_t i = 0; i < joints.size(); ++i)
-    for (size_t k = 0; k < i; ++k)
-      if (joints[i] == joints[k])
-        throw std::invalid_argument("wbid: PostureTask '" + this->name() + "': joint '" + joints[i] +
-                                    "' is selected twice");
-  v_index_.resize(dim_);
-  q_index_.resize(dim_);
-  for (int i = 0; i < dim_; ++i) {
-    const int a = joints.empty() ? i : robot.actuated_index(joints[i]);
-    v_index_[i] = robot.base_dofs() + a;
-    q_index_[i] = robot.actuated_position_index()[a];
-    if (q_index_[i] < 0)
-      throw std::invalid_argument("wbid: PostureTask supports 1-DoF joints only ('" +
-                                  robot.actuated_joint_names()[a] + "' is not)");
-  }
+  select_joints(robot, joints, "PostureTask '" + this->name() + "'", v_index_, q_index_);
   q_des_.setZero(dim_);
   v_des_.setZero(dim_);
   a_des_.setZero(dim_);

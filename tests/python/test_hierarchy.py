@@ -260,6 +260,8 @@ def test_priority_api_and_errors():
         wbid.BandTask(robot, "bad", np.zeros((1, robot.nv)), np.array([1.0]), np.array([0.0]))
     with pytest.raises(ValueError, match="size"):
         wbid.JointRangeTask(robot, "bad", [], np.zeros(3), np.ones(3))
+    with pytest.raises(ValueError, match="'lf_kfe_joint' is selected twice"):
+        wbid.JointRangeTask(robot, "twice", ["lf_kfe_joint", "lf_kfe_joint"], np.zeros(2), np.ones(2))
     ctrl.task("posture").priority = 0
     assert not ctrl.hierarchical and ctrl.step(q0, np.zeros(robot.nv)).levels == []
 
