@@ -1,8 +1,10 @@
-"""Command line: ``wbid walk`` (simulated crawl) and ``wbid stand`` (standing balance).
+"""Command line: ``wbid walk`` (simulated crawl), ``wbid stand`` (standing balance) and
+``wbid reach`` (a hand reaching while balancing).
 
     wbid walk --robot hyq --distance 2 --plot walk.png --video walk.mp4
     wbid walk --robot go2 --distance 0.5 --formulation full --solver eiquadprog --com-level force
     wbid stand --robot solo12 --duration 2
+    wbid reach --robot talos --target 1.2 0 0.1 --compare --plot reach.png
 
 ``python -m wbid walk ...`` is the same. Every option, the robot config and the output paths
 are checked before the simulation starts; an error is one line on stderr
@@ -112,6 +114,21 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--solver", choices=solvers, default=default_solver)
     s.add_argument("--com-level", choices=["acceleration", "force"], default="acceleration")
 
+    r = sub.add_parser("reach", parents=[common],
+                       help="a hand reaching for a target while the robot balances (MuJoCo)")
+    r.add_argument("--robot", default="talos", help=f"bundled config ({', '.join(robots)}) or a TOML path")
+    r.add_argument("--hand", default=None, help="hand frame (default: the config's first hand_frames)")
+    r.add_argument("--target", type=finite_float, nargs=3, metavar=("DX", "DY", "DZ"), default=None,
+                   help="target minus the hand's start, world axes (m; default 0.25 0 0.15)")
+    r.add_argument("--duration", type=positive_float, default=2.0, help="s (> 0)")
+    m = r.add_mutually_exclusive_group()
+    m.add_argument("--priorities", action="store_true",
+                   help="strict priorities CoM > trunk > hand > posture (default: weights)")
+    m.add_argument("--compare", action="store_true",
+                   help="run weights and priorities side by side (the exit code is the priorities run's)")
+    r.add_argument("--solver", choices=solvers, default=default_solver)
+    r.add_argument("--plot", default=None, help="write the figure (CoM error, hand error, torques) to this .png")
+
     c = sub.add_parser("campaign", parents=[common],
                        help="fault campaign: survival boundaries of pushes, payloads, friction ... (TOML spec)")
     c.add_argument("spec", help="campaign spec (.toml, see docs/campaign.md)")
@@ -165,7 +182,7 @@ def _config_error(config, e: BaseException) -> UsageError:
     return UsageError(f"--robot {config.name}: {_describe(e)}")
 
 
-def _standing_pose(config):
+def _standing_pose(config, frames=()):
     """(foot positions, CoM) of the config's reference standing pose (Pinocchio): the URDF, SRDF
     and frame names are checked before MuJoCo starts."""
     import numpy as np
@@ -175,9 +192,9 @@ def _standing_pose(config):
 
     try:
         model = build_model(config)
-        missing = [f for f in (*config.foot_frames, config.trunk_link) if not model.existFrame(f)]
+        missing = [f for f in (*config.foot_frames, config.trunk_link, *frames) if not model.existFrame(f)]
         if missing:  # before reference_configuration, which would index past the frames
-            raise ValueError(f"frames {missing} (foot_frames, trunk_link) are not in {config.urdf}")
+            raise ValueError(f"frames {missing} (foot_frames, trunk_link, hand) are not in {config.urdf}")
         q = reference_configuration(config, model)
         data = model.createData()
         pin.framesForwardKinematics(model, data, q)
@@ -227,11 +244,24 @@ def _check_video_backend(path) -> None:
 def _prepare(args):
     """Everything that can be checked without simulating; returns the robot config."""
     config = _load_robot(args.robot)
-    if args.command == "stand":
+    if args.command in ("stand", "reach"):
         if args.duration > MAX_SIMULATED_SECONDS:
             raise UsageError(f"--duration {args.duration:g}: at most {MAX_SIMULATED_SECONDS:g} s")
-        _standing_pose(config)
+        hand = ()
+        if args.command == "reach":
+            if args.plot is not None:
+                _check_path(args.plot, (".png",), "--plot")
+            from .reach import Reach
+
+            try:
+                hand = (Reach(frame=args.hand).frame_of(config),)
+            except ValueError as e:
+                raise UsageError(f"--robot {config.name}: {e}") from e
+        _standing_pose(config, hand)
     if args.command == "walk":
+        if config.has_soles:
+            raise UsageError(f"--robot {config.name}: the walk is a quadruped crawl; a robot on soles "
+                             "can stand and reach (wbid stand, wbid reach), not walk yet")
         if args.plot is not None:
             _check_path(args.plot, (".png",), "--plot")
         if args.video is not None:
@@ -299,6 +329,29 @@ def _stand(args, config) -> int:
     return EXIT_OK if result.ok else EXIT_FAILED
 
 
+def _reach(args, config) -> int:
+    from .reach import DEFAULT_CLI_OFFSET, Reach
+    from .stand import run_stand
+
+    reach = Reach(frame=args.hand, offset=tuple(args.target) if args.target else DEFAULT_CLI_OFFSET)
+    modes = (False, True) if args.compare else (args.priorities,)
+    results = {}
+    for priorities in modes:
+        result = run_stand(config, args.duration, solver=args.solver, reach=reach,
+                           priorities=priorities, verbose=False)
+        print(result.format_summary())
+        results["priorities" if priorities else "weights"] = result
+    if args.plot:
+        from .plots import plot_reach
+
+        plot_reach(results, args.plot)
+        print(f"figure: {args.plot}")
+    return EXIT_OK if result.ok else EXIT_FAILED
+
+
+_COMMANDS = {"walk": _walk, "stand": _stand, "reach": _reach}
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Runs the CLI and returns its exit code (see the module docstring)."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -311,7 +364,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
             return campaign_command(args, UsageError)
         config = _prepare(args)
-        return _walk(args, config) if args.command == "walk" else _stand(args, config)
+        return _COMMANDS[args.command](args, config)
     except UsageError as e:
         if debug:
             raise

@@ -15,7 +15,7 @@ import pathlib
 
 import numpy as np
 
-__all__ = ["plot_walk", "swing_intervals"]
+__all__ = ["plot_reach", "plot_walk", "swing_intervals"]
 
 
 def _pyplot():
@@ -147,6 +147,33 @@ def plot_walk(result, path: str | pathlib.Path, every: int = 5, dpi: int = 110) 
                  f"p99 {summ['step_time_p99_us']:.0f} µs")
 
     fig.tight_layout(rect=(0, 0, 1, 0.97))
+    path = pathlib.Path(path)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
+def plot_reach(results: dict, path: str | pathlib.Path, dpi: int = 110) -> pathlib.Path:
+    """Reach runs side by side (``{label: StandResult}``, e.g. weights and priorities): the CoM's
+    horizontal distance from its start, the hand's distance to its target, the largest
+    |τ|/limit of each tick."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(3, 1, figsize=(7.5, 7.5), sharex=True)
+    for label, r in results.items():
+        t, com = r.logs["t"], r.logs["com"][:, :2]
+        limit = np.asarray(r.logs["effort_limit"])
+        axes[0].plot(t, 1e3 * np.linalg.norm(com - com[0], axis=1), label=label)
+        axes[1].plot(t, r.logs["hand_err"], label=label)
+        axes[2].plot(t, np.max(np.abs(r.logs["tau"]) / limit, axis=1), label=label, lw=0.8)
+    axes[0].set_ylabel("CoM from start, xy (mm)")
+    axes[0].set_yscale("symlog", linthresh=0.1)
+    axes[1].set_ylabel("hand to target (m)")
+    axes[2].set_ylabel("max |τ| / limit")
+    axes[2].set_xlabel("t (s)")
+    axes[0].legend()
+    robot = next(iter(results.values())).robot
+    axes[0].set_title(f"{robot}: a hand reaching while balancing (MuJoCo)")
+    fig.tight_layout()
     path = pathlib.Path(path)
     fig.savefig(path, dpi=dpi)
     plt.close(fig)

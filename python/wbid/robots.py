@@ -24,7 +24,7 @@ import numpy as np
 
 from .checks import RunChecks
 from .joint_overrides import JointOverrides
-from .urdf_edits import add_minimal_masses, move_link_frames, override_joint_limits
+from .urdf_edits import add_fixed_frames, add_minimal_masses, move_link_frames, override_joint_limits
 
 __all__ = [
     "ControllerGains",
@@ -109,15 +109,26 @@ class RobotConfig:
         name: short name ("hyq", "solo12", "go2").
         urdf: URDF path relative to ``robots_dir``.
         foot_frames: Pinocchio frame names of the feet, in crawl (swing) order.
-        foot_radius: radius of the foot contact sphere centred at each foot frame (m).
+        foot_radius: radius of the foot contact sphere centred at each foot frame (m); for
+            soles 0 (the foot frame is on the sole's contact surface).
         trunk_link: URDF link whose collision geometry may touch the ground.
         srdf: SRDF path relative to ``robots_dir``, or None (then ``reference_joints`` gives
             the standing posture).
         reference: name of the SRDF group_state used as the standing posture.
         reference_joints: ((joint name, angle), ...) of the standing posture: over the SRDF
             state, or over the neutral configuration (0) when there is no SRDF.
-        foot_offset: centre of the foot sphere in the URDF foot frame (m), the same for every
-            foot; the cleaned URDF moves the foot frames there (see :func:`clean_urdf`).
+        foot_offset: centre of the foot sphere (or of the sole) in the URDF foot frame (m), the
+            same for every foot; the cleaned URDF moves the foot frames there (see
+            :func:`clean_urdf`).
+        foot_shape: "sphere" (point feet: a sphere of ``foot_radius`` at each foot frame, a
+            :class:`wbid.PointContact`) or "sole" (flat feet: a ``sole_size`` rectangle in the
+            foot frame's xy plane centred at its origin, the frame's z axis the sole's normal,
+            a :class:`wbid.SurfaceContact`).
+        sole_size: (length along the foot frame's x, width along its y) of a sole (m).
+        extra_frames: ((name, parent link, (x, y, z)), ...) fixed frames the cleaned URDF adds
+            (massless links on fixed joints), e.g. a sole frame under an ankle link that carries
+            a revolute joint (such a link cannot be moved by ``foot_offset``).
+        hand_frames: frames of the hands, the first one the default of ``wbid reach``.
         joints: effort / velocity limits replacing the URDF's (:mod:`wbid.joint_overrides`).
         friction: Coulomb friction coefficient of the foot/ground contact.
         base_height_offset: extra height added to the nominal base height (m), relative to the
@@ -131,12 +142,16 @@ class RobotConfig:
     name: str
     urdf: str
     foot_frames: tuple[str, ...]
-    foot_radius: float
     trunk_link: str
+    foot_radius: float = 0.0
     srdf: str | None = None
     reference: str = "standing"
     reference_joints: tuple[tuple[str, float], ...] = ()
     foot_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    foot_shape: str = "sphere"
+    sole_size: tuple[float, float] | None = None
+    extra_frames: tuple[tuple[str, str, tuple[float, float, float]], ...] = ()
+    hand_frames: tuple[str, ...] = ()
     joints: JointOverrides = dataclasses.field(default_factory=JointOverrides)
     friction: float = 0.8
     base_height_offset: float = 0.0
@@ -157,7 +172,12 @@ class RobotConfig:
         """Cleaned URDF text (see :func:`clean_urdf`), shared by Pinocchio and MuJoCo, with the
         config's joint-limit overrides and foot offset applied."""
         return clean_urdf(self.urdf_path, self.robots_dir, joints=self.joints,
-                          foot_frames=self.foot_frames, foot_offset=self.foot_offset)
+                          foot_frames=self.foot_frames, foot_offset=self.foot_offset,
+                          extra_frames=self.extra_frames)
+
+    @property
+    def has_soles(self) -> bool:
+        return self.foot_shape == "sole"
 
 
 def available_configs() -> list[str]:
@@ -195,7 +215,9 @@ def load_config(name_or_path: str | pathlib.Path) -> RobotConfig:
         raise ValueError(f"{path}: missing required keys {missing}")
     data.setdefault("name", path.stem)
     data["foot_frames"] = tuple(data["foot_frames"])
+    data["hand_frames"] = tuple(data.get("hand_frames", ()))
     _convert_model_keys(data, path)
+    _convert_foot_keys(data, path)
     if "robots_dir" in data:
         data["robots_dir"] = pathlib.Path(data["robots_dir"])
     cfg = RobotConfig(controller=controller, gait=gait, checks=checks, joints=joints, **data)
@@ -209,7 +231,44 @@ def load_config(name_or_path: str | pathlib.Path) -> RobotConfig:
     return cfg
 
 
-_REQUIRED_KEYS = ("urdf", "foot_frames", "foot_radius", "trunk_link")
+_REQUIRED_KEYS = ("urdf", "foot_frames", "trunk_link")
+_FOOT_SHAPES = ("sphere", "sole")
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _convert_foot_keys(data: dict, path: pathlib.Path) -> None:
+    """foot_shape / foot_radius / sole_size / extra_frames: checked, converted (in place)."""
+    shape = data.setdefault("foot_shape", "sphere")
+    if shape not in _FOOT_SHAPES:
+        raise ValueError(f"{path}: foot_shape must be one of {list(_FOOT_SHAPES)}, got {shape!r}")
+    if shape == "sphere":
+        if "foot_radius" not in data:
+            raise ValueError(f"{path}: missing required key 'foot_radius' (spherical feet)")
+        if "sole_size" in data:
+            raise ValueError(f"{path}: sole_size needs foot_shape = \"sole\"")
+    else:
+        size = data.get("sole_size")
+        if not (isinstance(size, list) and len(size) == 2 and all(_is_number(x) and x > 0 for x in size)):
+            raise ValueError(f"{path}: foot_shape = \"sole\" needs sole_size = [length, width] "
+                             f"(m, > 0), got {size!r}")
+        data["sole_size"] = (float(size[0]), float(size[1]))
+        if data.get("foot_radius", 0.0) != 0.0:
+            raise ValueError(f"{path}: foot_radius must be 0 (or absent) for soles: the foot frame "
+                             "is on the sole's surface")
+    table = data.get("extra_frames", {})
+    frames = []
+    for name, spec in table.items():
+        xyz = spec.get("xyz", [0.0, 0.0, 0.0]) if isinstance(spec, dict) else None
+        if not (isinstance(spec, dict) and isinstance(spec.get("parent"), str)
+                and set(spec) <= {"parent", "xyz"} and isinstance(xyz, list) and len(xyz) == 3
+                and all(_is_number(x) for x in xyz)):
+            raise ValueError(f"{path}: extra_frames.{name} must be {{ parent = \"link\", "
+                             f"xyz = [x, y, z] }}, got {spec!r}")
+        frames.append((str(name), spec["parent"], tuple(float(x) for x in xyz)))
+    data["extra_frames"] = tuple(frames)
 
 
 def _convert_model_keys(data: dict, path: pathlib.Path) -> None:
@@ -283,7 +342,7 @@ def _resolve_package(uri: str, robots_dir: pathlib.Path) -> str:
 
 def clean_urdf(path: str | pathlib.Path, robots_dir: str | pathlib.Path | None = None, *,
                joints: JointOverrides | None = None, foot_frames: tuple[str, ...] = (),
-               foot_offset=(0.0, 0.0, 0.0)) -> str:
+               foot_offset=(0.0, 0.0, 0.0), extra_frames=()) -> str:
     """Return the cleaned URDF text given to *both* Pinocchio and MuJoCo.
 
     - ``package://example-robot-data/robots/X`` and ``package://<pkg>/X`` mesh URIs become
@@ -292,6 +351,8 @@ def clean_urdf(path: str | pathlib.Path, robots_dir: str | pathlib.Path | None =
       their off-diagonal terms zeroed; if still degenerate, a small isotropic diagonal.
     - A massless moving link gets a tiny inertial (:func:`wbid.urdf_edits.add_minimal_masses`).
     - ``joints``: effort / velocity limits replacing the URDF's (a config's ``[joints]``).
+    - ``extra_frames``: ((name, parent, xyz), ...) massless links added on fixed joints
+      (:func:`wbid.urdf_edits.add_fixed_frames`), before the foot offset.
     - ``foot_offset``: the ``foot_frames`` links' frames move by it (the foot-sphere centre in
       the foot frame; :func:`wbid.urdf_edits.move_link_frames`).
     - A ``<mujoco><compiler .../></mujoco>`` element keeps visuals, fuses static bodies, keeps
@@ -329,6 +390,7 @@ def clean_urdf(path: str | pathlib.Path, robots_dir: str | pathlib.Path | None =
     add_minimal_masses(root)
     if joints:
         override_joint_limits(root, joints.effort, joints.velocity, joints.per_joint_dict())
+    add_fixed_frames(root, extra_frames)
     move_link_frames(root, foot_frames, foot_offset)
     mj = ET.Element("mujoco")
     ET.SubElement(mj, "compiler", _MUJOCO_COMPILER)
@@ -376,7 +438,8 @@ def reference_configuration(config: RobotConfig, model=None) -> np.ndarray:
     """Standing configuration q (Pinocchio convention): the SRDF group_state
     ``config.reference`` (the neutral configuration when there is no SRDF) with
     ``config.reference_joints`` written over it, and the base height shifted so that the
-    lowest foot sphere touches z = 0 exactly (its centre at z = ``config.foot_radius``).
+    lowest foot sphere touches z = 0 exactly (its centre at z = ``config.foot_radius``), or the
+    lowest sole corner.
 
     ``base_height_offset`` is *not* added (it is a controller target, see RobotConfig).
     Raises KeyError naming the SRDF's states if ``config.reference`` is not one of them.
@@ -394,6 +457,15 @@ def reference_configuration(config: RobotConfig, model=None) -> np.ndarray:
     _set_joint_angles(model, q, config.reference_joints, f"{config.name}: reference_joints")
     data = model.createData()
     pin.framesForwardKinematics(model, data, q)
-    z = [data.oMf[model.getFrameId(f)].translation[2] for f in config.foot_frames]
-    q[2] += config.foot_radius - min(z)
+    q[2] += config.foot_radius - min(_contact_heights(config, model, data))
     return q
+
+
+def _contact_heights(config: RobotConfig, model, data) -> list[float]:
+    """z of each foot frame, or of each sole corner (its contact points), after framesForwardKinematics."""
+    frames = [data.oMf[model.getFrameId(f)] for f in config.foot_frames]
+    if not config.has_soles:
+        return [M.translation[2] for M in frames]
+    half = np.array(config.sole_size) / 2
+    corners = [np.array([sx * half[0], sy * half[1], 0.0]) for sx in (-1, 1) for sy in (-1, 1)]
+    return [M.act(c)[2] for M in frames for c in corners]

@@ -13,6 +13,7 @@ from typing import Optional
 import numpy as np
 
 from . import checks as _checks
+from .reach import Reach
 from .robots import RobotConfig, load_config, reference_configuration
 from .walk_controller import GRAVITY, WalkController
 from .walk_results import StandResult, _config_checks
@@ -77,16 +78,23 @@ def run_stand(
     settled_start: bool = True,
     sim=None,
     stop_on_fall: bool = True,
+    reach: Optional[Reach] = None,
+    priorities: bool = False,
 ) -> StandResult:
     """Standing balance: all feet in contact, CoM and trunk orientation held at the initial
     (SRDF "standing") pose for ``duration`` seconds (at least one tick). With ``verbose`` prints
     the final torques (vs limits), the contact forces (simulator vs controller), then the
     summary and its verdict. A fall (as in :func:`run_walk`) ends the run when ``stop_on_fall``.
 
+    ``reach``: a hand also reaches for a target (:class:`wbid.reach.Reach`, ``wbid reach``);
+    ``priorities``: strict priorities (CoM ≻ trunk ≻ hand ≻ posture) instead of weights.
+
     Summary: duration (simulated, s), com_drift, base_drift (m), tau_ratio_max,
-    tau_saturated_fraction (see :func:`run_walk`), total_fz_over_mg (final), foot_slip_max
-    (largest horizontal foot displacement from the start), qp_failures, step_time_*, fell,
-    fall_reason, ticks. ``result.failed_checks`` / ``result.ok`` judge it against
+    tau_saturated_fraction (see :func:`run_walk`), torque_jump_max (largest tick-to-tick change
+    of a joint torque, N m), total_fz_over_mg (final), foot_slip_max (largest horizontal foot
+    displacement from the start), qp_failures, step_time_*, fell, fall_reason, ticks; with a
+    reach also com_err_xy_max (largest horizontal CoM distance from the start), hand_err_start,
+    hand_err_min, hand_err_final (m). ``result.failed_checks`` / ``result.ok`` judge it against
     ``config.checks``. Raises ValueError for a non-finite or non-positive ``duration``."""
     if not (math.isfinite(float(duration)) and duration > 0):
         raise ValueError(f"duration must be a finite number > 0 (s), got {duration!r}")
@@ -95,14 +103,17 @@ def run_stand(
     ckw = dict(formulation=formulation, solver=solver, com_level=com_level)
     q0 = settled_configuration(sim, config, **ckw) if settled_start else reference_configuration(config, sim.pin_model)
     sim.reset(q0)
-    wc = WalkController(config, sim.urdf_text, **ckw)
+    wc = WalkController(config, sim.urdf_text, priorities=priorities,
+                        joint_limits=reach.joint_limits() if reach is not None else None, **ckw)
     q, v = sim.state()
     com0, feet0 = wc.start(q, v, q_posture=q0)
+    hand = reach.add_to(wc) if reach is not None else None
     n = max(1, int(round(duration / sim.timestep)))
     feet = wc.feet
     nominal_height = sim.base_height()
     fell, why = False, ""  # why: the fall's reason
-    logs = {k: [] for k in ("t", "com", "tau", "forces", "ctrl_forces", "base_height", "step_time", "feet")}
+    keys = ("t", "com", "tau", "forces", "ctrl_forces", "base_height", "step_time", "feet", "hand_err")
+    logs = {k: [] for k in keys}
     bar = None
     if progress:
         from tqdm import tqdm
@@ -117,10 +128,11 @@ def run_stand(
         logs["com"].append(np.array(wc.ctrl.state.com))
         logs["tau"].append(tau)
         logs["forces"].append(np.array([contacts[f][1] for f in feet]))
-        logs["ctrl_forces"].append(np.array([cf.get(f, np.zeros(3)) for f in feet]))
+        logs["ctrl_forces"].append(np.array([cf.get(f, np.zeros(3))[:3] for f in feet]))  # a sole's: its wrench
         logs["base_height"].append(float(q[2]))
         logs["step_time"].append(float(sol.timings.total))
         logs["feet"].append(np.array([sim.foot_positions()[f] for f in feet]))
+        logs["hand_err"].append(hand.error() if hand is not None else np.nan)
         sim.step(tau)
         if bar is not None:
             bar.update(1)
@@ -132,35 +144,61 @@ def run_stand(
     if bar is not None:
         bar.close()
     logs = {k: np.asarray(v) for k, v in logs.items()}
-    n = len(logs["t"])
-    limit = np.array(wc.robot.effort_limit)
-    com = logs["com"]
+    logs["effort_limit"] = np.array(wc.robot.effort_limit)
     checks = _config_checks(config)
-    summary = {
-        "duration": n * sim.timestep,
-        "com_drift": float(np.linalg.norm(com[-1] - com0)) if n else 0.0,
-        "base_drift": float(abs(logs["base_height"][-1] - q0[2])) if n else 0.0,
-        "tau_ratio_max": float(np.max(np.abs(logs["tau"]) / limit)) if n else 0.0,
-        "tau_saturated_fraction": _checks.saturated_fraction(logs["tau"], limit, checks.torque_saturation),
-        "total_fz_over_mg": float(logs["forces"][-1][:, 2].sum() / (wc.mass * GRAVITY)) if n else 0.0,
-        "foot_slip_max": float(np.max(np.linalg.norm(logs["feet"][:, :, :2] - logs["feet"][0, :, :2], axis=2))) if n else 0.0,
-        "qp_failures": int(wc.failures),
-        "step_time_median_us": float(np.median(logs["step_time"])) if n else float("nan"),
-        "step_time_p99_us": float(np.percentile(logs["step_time"], 99)) if n else float("nan"),
-        "fell": bool(fell),
-        "fall_reason": why,
-        "ticks": n,
-    }
-    result = StandResult(config.name, logs, summary, checks=checks)
-    if verbose and n:
-        names = wc.robot.actuated_joint_names
-        print(f"{config.name} stand, final state")
-        print("  final torques (N m)  [|tau|/limit]:")
-        for name, tq, lim in zip(names, logs["tau"][-1], limit):
-            print(f"    {name:<18} {tq:9.3f}  [{abs(tq) / lim:5.3f}]")
-        print("  contact forces (N)   simulator (x, y, z)          controller (x, y, z):")
-        for j, f in enumerate(feet):
-            fs, fc = logs["forces"][-1][j], logs["ctrl_forces"][-1][j]
-            print(f"    {f:<10} {fs[0]:8.2f} {fs[1]:8.2f} {fs[2]:8.2f}    {fc[0]:8.2f} {fc[1]:8.2f} {fc[2]:8.2f}")
-        print(result.format_summary())  # last: it ends with the verdict
+    summary = _summary(logs, wc, sim.timestep, com0, q0, checks)
+    summary.update(qp_failures=int(wc.failures), fell=bool(fell), fall_reason=why, ticks=len(logs["t"]))
+    if hand is not None:
+        summary.update(_reach_summary(logs))
+    title = "stand" if reach is None else f"reach ({'priorities' if priorities else 'weights'})"
+    result = StandResult(config.name, logs, summary, checks=checks, title=title)
+    if verbose and len(logs["t"]):
+        _print_final(result, wc)
     return result
+
+
+def _summary(logs: dict, wc, dt: float, com0, q0, checks) -> dict:
+    n = len(logs["t"])
+    if not n:
+        return {"duration": 0.0}
+    limit = np.array(wc.robot.effort_limit)
+    com, tau = logs["com"], logs["tau"]
+    feet_xy = logs["feet"][:, :, :2]
+    return {
+        "duration": n * dt,
+        "com_drift": float(np.linalg.norm(com[-1] - com0)),
+        "base_drift": float(abs(logs["base_height"][-1] - q0[2])),
+        "tau_ratio_max": float(np.max(np.abs(tau) / limit)),
+        "tau_saturated_fraction": _checks.saturated_fraction(tau, limit, checks.torque_saturation),
+        "torque_jump_max": float(np.abs(np.diff(tau, axis=0)).max()) if n > 1 else 0.0,
+        "total_fz_over_mg": float(logs["forces"][-1][:, 2].sum() / (wc.mass * GRAVITY)),
+        "foot_slip_max": float(np.max(np.linalg.norm(feet_xy - feet_xy[0], axis=2))),
+        "step_time_median_us": float(np.median(logs["step_time"])),
+        "step_time_p99_us": float(np.percentile(logs["step_time"], 99)),
+    }
+
+
+def _reach_summary(logs: dict) -> dict:
+    com_xy, err = logs["com"][:, :2], logs["hand_err"]
+    if not len(err):
+        return {}
+    return {
+        "com_err_xy_max": float(np.max(np.linalg.norm(com_xy - com_xy[0], axis=1))),
+        "hand_err_start": float(err[0]),
+        "hand_err_min": float(err.min()),
+        "hand_err_final": float(err[-1]),
+    }
+
+
+def _print_final(result: StandResult, wc) -> None:
+    logs, feet = result.logs, wc.feet
+    limit = np.array(wc.robot.effort_limit)
+    print(f"{result.robot} {result.title}, final state")
+    print("  final torques (N m)  [|tau|/limit]:")
+    for name, tq, lim in zip(wc.robot.actuated_joint_names, logs["tau"][-1], limit):
+        print(f"    {name:<18} {tq:9.3f}  [{abs(tq) / lim:5.3f}]")
+    print("  contact forces (N)   simulator (x, y, z)          controller (x, y, z):")
+    for j, f in enumerate(feet):
+        fs, fc = logs["forces"][-1][j], logs["ctrl_forces"][-1][j]
+        print(f"    {f:<10} {fs[0]:8.2f} {fs[1]:8.2f} {fs[2]:8.2f}    {fc[0]:8.2f} {fc[1]:8.2f} {fc[2]:8.2f}")
+    print(result.format_summary())  # last: it ends with the verdict

@@ -19,6 +19,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 __all__ = [
+    "add_fixed_frames",
     "MINIMAL_INERTIA",
     "MINIMAL_MASS",
     "MOVABLE_JOINT_TYPES",
@@ -180,3 +181,23 @@ def move_link_frames(root: ET.Element, link_names: Sequence[str], offset: Sequen
         for j in root.iter("joint"):
             if j.find("parent") is not None and j.find("parent").get("link") == name:
                 _shift_origin(j, -d)
+
+
+def add_fixed_frames(root: ET.Element, frames: Sequence[tuple[str, str, Sequence[float]]]) -> None:
+    """Add a massless link ``name`` on a fixed joint ``<name>_joint`` at ``xyz`` (m, in the
+    parent link's frame, no rotation) for each (name, parent, xyz): a frame for both Pinocchio
+    and MuJoCo (e.g. a sole under an ankle link that carries a revolute joint). ValueError for
+    an unknown parent or a name already in use."""
+    links = {l.get("name") for l in root.iter("link")}
+    joints = {j.get("name") for j in root.iter("joint")}
+    for name, parent, xyz in frames:
+        if parent not in links:
+            raise ValueError(f"extra_frames.{name}: parent {parent!r} is not a URDF link")
+        if name in links or f"{name}_joint" in joints:
+            raise ValueError(f"extra_frames.{name}: the URDF already has a link or joint of that name")
+        ET.SubElement(root, "link", name=name)
+        joint = ET.SubElement(root, "joint", name=f"{name}_joint", type="fixed")
+        ET.SubElement(joint, "parent", link=parent)
+        ET.SubElement(joint, "child", link=name)
+        ET.SubElement(joint, "origin", xyz=" ".join(repr(float(x)) for x in xyz), rpy="0 0 0")
+        links.add(name)

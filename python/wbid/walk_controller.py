@@ -111,6 +111,8 @@ class WalkController:
             predicted (default :data:`wbid.joint_friction.FRICTION_LEAD`, 10 ms).
         priorities: strict priorities instead of weights between the tasks (docs/hierarchy.md):
             CoM ≻ swing foot ≻ trunk ≻ posture (the stance contacts are hard constraints).
+        joint_limits: a :class:`wbid.JointLimitSettings` (hard joint position / velocity limits;
+            default none, as the crawl needs none).
 
     Usage: :meth:`start` once with the initial state, then per tick :meth:`set_reference` with
     the planner's reference and :meth:`step` (or :meth:`control`, both at once).
@@ -134,6 +136,7 @@ class WalkController:
         friction_eps: float = FRICTION_EPS,
         friction_lead: float = FRICTION_LEAD,
         priorities: bool = False,
+        joint_limits=None,
     ):
         import wbid
 
@@ -152,6 +155,8 @@ class WalkController:
         settings.friction_margin = friction_margin
         settings.relaxation.enabled = bool(relaxation)
         settings.torque_limits = torque_limits
+        if joint_limits is not None:
+            settings.joint_limits = joint_limits
         self.settings = settings
         self.ctrl = wbid.Controller(self.robot, settings)
 
@@ -193,6 +198,13 @@ class WalkController:
         names = list(self.robot.actuated_joint_names)
         self.damping = joint_damping(self.urdf_text, names) if damping_compensation else np.zeros(len(names))
         self.friction = joint_friction(self.urdf_text, names) if friction_compensation else np.zeros(len(names))
+        # A joint whose friction takes half its effort limit or more is self-locking (Talos's
+        # grippers: 1 N m of friction, 1 N m of torque): the QP's model cannot move it, and
+        # compensating its dissipation at the limit makes it run away (a gripper drifted to
+        # its stop at 0.5 rad/s). It is left to its friction.
+        locked = joint_friction(self.urdf_text, names) >= 0.5 * self.effort_limit
+        self.damping[locked] = 0.0
+        self.friction[locked] = 0.0
         self.friction_eps = float(friction_eps)
         self.friction_lead = float(friction_lead)
         self._swing_offset: dict[str, np.ndarray] = {}
@@ -211,7 +223,11 @@ class WalkController:
     def _make_contact(self, foot: str):
         import wbid
 
-        c = wbid.PointContact(self.robot, foot, name=foot, mu=self.mu)
+        if self.config.has_soles:
+            length, width = self.config.sole_size
+            c = wbid.SurfaceContact(self.robot, foot, length, width, name=foot, mu=self.mu)
+        else:
+            c = wbid.PointContact(self.robot, foot, name=foot, mu=self.mu)
         c.friction_cone = wbid.FrictionCone(self.mu, 4, wbid.ConeApproximation.Inner)
         c.set_normal_force_bounds(0.0, self.f_nominal)
         return c
@@ -234,7 +250,7 @@ class WalkController:
             if not ctrl.has_contact(f):
                 ctrl.add_contact(self.contacts[f])
             self.contacts[f].set_normal_force_bounds(0.0, self.f_nominal)
-            self.contacts[f].set_reference(feet[f])
+            self.contacts[f].set_reference(feet[f], np.array(st.frame_rotation(self.foot_ids[f])))
         for task in (self.com_task, self.trunk_task, self.posture_task):
             if not ctrl.has_task(task.name):
                 ctrl.add_task(task)

@@ -84,11 +84,12 @@ class StandResult(_Judged):
     logs: dict
     summary: dict
     checks: _checks.RunChecks = dataclasses.field(default_factory=_checks.RunChecks)
+    title: str = "stand"  # or "reach (priorities)", "reach (weights)"
     kind = "stand"
 
     def format_summary(self) -> str:
         """The summary, the thresholds and the verdict (last line)."""
-        return self._with_verdict(f"{self.robot} stand")
+        return self._with_verdict(f"{self.robot} {self.title}")
 
 
 _UNITS = {
@@ -97,7 +98,7 @@ _UNITS = {
     "swing_err_max": "m", "foot_slip_max": "m", "contact_slip_max": "m", "step_time_median_us": "µs",
     "step_time_p99_us": "µs", "base_height_min": "m", "base_height_max": "m", "base_z_ptp": "m",
     "base_roll_ptp": "rad", "base_pitch_ptp": "rad",
-    "base_drift": "m", "torque_jump_max": "N m", "estimate_error_xy": "m", "planned_distance": "m", "com_drift": "m",
+    "base_drift": "m", "hand_err_start": "m", "hand_err_min": "m", "hand_err_final": "m", "torque_jump_max": "N m", "estimate_error_xy": "m", "planned_distance": "m", "com_drift": "m",
 }
 
 

@@ -106,6 +106,11 @@ BAD_OPTIONS = [
     (["walk", "--distance", "1e6"], "--distance"),  # days of simulation, logs filling the memory
     (["walk", "--steps", "1000000000"], "--steps"),
     (["stand", "--duration", "1e6"], "--duration"),
+    (["walk", "--robot", "talos"], "not walk yet"),  # a humanoid: no biped walk yet
+    (["reach", "--robot", "hyq"], "hand_frames"),
+    (["reach", "--robot", "talos", "--hand", "nosuch"], "nosuch"),
+    (["reach", "--target", "1", "nan", "0"], "--target"),
+    (["reach", "--plot", "x.jpg"], "--plot"),
     ([], "command"),
 ]
 
@@ -190,6 +195,13 @@ def test_stand_ok_exit_0():
     assert r.stdout.rstrip().splitlines()[-1] == "verdict: ok"
     assert "checks: no fall" in r.stdout and "tau_saturated_fraction" in r.stdout
     assert "Traceback" not in r.stderr
+
+
+def test_reach_compare_writes_both_summaries_and_the_figure(tmp_path):
+    r = run_cli("reach", "--robot", "g1", "--duration", "0.1", "--compare", "--plot", tmp_path / "r.png")
+    assert r.returncode == 0, (r.stdout[-3000:], r.stderr[-3000:])
+    assert "g1 reach (weights)" in r.stdout and "g1 reach (priorities)" in r.stdout
+    assert "hand_err_final" in r.stdout and (tmp_path / "r.png").stat().st_size > 10_000
 
 
 def test_stand_failing_its_checks_exits_1(tmp_path):

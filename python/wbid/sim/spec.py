@@ -4,7 +4,9 @@ What is added to the URDF import (following the shared simulation notes):
 - a free joint on the root body (MuJoCo welds the URDF root to the world);
 - a site and a collision sphere (``config.foot_radius``) at every foot frame (the sphere centre:
   a config's ``foot_offset`` has already moved the foot frames there in the cleaned URDF, for
-  Pinocchio too);
+  Pinocchio too); for soles, a thin box whose bottom face is the ``sole_size`` rectangle of the
+  controller's SurfaceContact (MuJoCo's box-plane contacts are at its corners, the
+  controller's contact points);
 - masses and inertias only from the URDF ``<inertial>`` elements (the cleaned URDF's compiler
   has ``inertiafromgeom="false"``); :class:`~wbid.sim.MujocoSim` checks them against Pinocchio's;
 - collisions: only the foot spheres and the trunk link's collision geoms touch the ground;
@@ -117,6 +119,19 @@ def _fix_meshes(spec: mujoco.MjSpec, info: RobotSpecInfo) -> None:
     info.dropped_meshes = sorted(dropped)
 
 
+SOLE_HALF_THICKNESS = 0.005  # m: the sole box's; only its bottom face touches the ground
+
+
+def _foot_geometry(config) -> dict:
+    """type, size, pos of a foot's collision geom in its foot frame: a sphere centred there, or
+    a thin box above the sole rectangle."""
+    if not config.has_soles:
+        return dict(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[config.foot_radius, 0, 0], pos=[0, 0, 0])
+    length, width = config.sole_size
+    h = SOLE_HALF_THICKNESS
+    return dict(type=mujoco.mjtGeom.mjGEOM_BOX, size=[length / 2, width / 2, h], pos=[0, 0, h])
+
+
 def build_robot_spec(config, urdf_text: str, timestep: float = 1e-3,
                      impratio: float = 100.0) -> tuple[mujoco.MjSpec, RobotSpecInfo]:
     """MjSpec of the robot (no ground yet) from the cleaned URDF text of ``config``."""
@@ -153,12 +168,9 @@ def build_robot_spec(config, urdf_text: str, timestep: float = 1e-3,
         if body is None:
             raise KeyError(f"foot frame {foot!r} is not a URDF link")
         site = body.add_site(name=f"{foot}", pos=[0, 0, 0], size=[0.005, 0, 0])
-        geom = body.add_geom(
-            name=f"{foot}_sphere", type=mujoco.mjtGeom.mjGEOM_SPHERE,
-            size=[config.foot_radius, 0, 0], contype=ROBOT_CONTYPE,
-            conaffinity=ROBOT_CONAFFINITY, condim=3, group=GROUP_FOOT,
-            rgba=[0.1, 0.1, 0.1, 1], mass=0.0,
-        )
+        geom = body.add_geom(name=f"{foot}_sphere", contype=ROBOT_CONTYPE, conaffinity=ROBOT_CONAFFINITY,
+                             condim=3, group=GROUP_FOOT, rgba=[0.1, 0.1, 0.1, 1], mass=0.0,
+                             **_foot_geometry(config))
         info.foot_sites[foot] = site.name
         info.foot_geoms[foot] = geom.name
 
