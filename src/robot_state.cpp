@@ -82,6 +82,27 @@ Matrix3d RobotState::frame_rotation(int frame) const {
   return impl_->data.oMi[f.parentJoint].rotation() * f.placement.rotation();
 }
 
+// crba's WORLD convention leaves A_g about the CoM in data.Ag.
+const Matrix6Xd& RobotState::centroidal_map() const { return impl_->data.Ag; }
+
+Vector6d RobotState::centroidal_momentum() const { return impl_->data.Ag * v_; }
+
+Vector6d RobotState::centroidal_drift() const {
+  // Σ_i oMi (I_i a_i + v_i ×* I_i v_i) with the joints' velocities and q̈ = 0 accelerations of
+  // update's pass, summed at the world origin, then moved to the CoM.
+  const auto& model = robot_.pinocchio_model();
+  const auto& data = impl_->data;
+  pinocchio::Force total = pinocchio::Force::Zero();
+  for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i) {
+    const auto& I = model.inertias[i];
+    total += data.oMi[i].act(I * data.a[i] + data.v[i].cross(I * data.v[i]));
+  }
+  Vector6d out;
+  out.head<3>() = total.linear();
+  out.tail<3>() = total.angular() - com_.cross(total.linear());
+  return out;
+}
+
 namespace {
 pinocchio::ReferenceFrame to_pinocchio(Axes axes) {
   return axes == Axes::World ? pinocchio::LOCAL_WORLD_ALIGNED : pinocchio::LOCAL;

@@ -48,6 +48,10 @@ void bind_robot(nb::module_& m) {
       .def_prop_ro("com_velocity", &RobotState::com_velocity, nb::rv_policy::copy)
       .def_prop_ro("com_drift", &RobotState::com_drift, nb::rv_policy::copy, "CoM acceleration at qdd = 0 (Jdot_com qd).")
       .def_prop_ro("com_jacobian", [](const RobotState& s) { return MatrixXd(s.com_jacobian()); })
+      .def_prop_ro("centroidal_map", &RobotState::centroidal_map, nb::rv_policy::copy,
+                   "A_g (6 x nv, [linear; angular] about the CoM, world axes).")
+      .def_prop_ro("centroidal_momentum", &RobotState::centroidal_momentum, "h = A_g v.")
+      .def_prop_ro("centroidal_drift", &RobotState::centroidal_drift, "Adot_g qd (momentum rate at qdd = 0).")
       .def("frame_position", &RobotState::frame_position, "frame"_a)
       .def("frame_rotation", &RobotState::frame_rotation, "frame"_a)
       .def("frame_jacobian",

@@ -159,6 +159,26 @@ void bind_tasks(nb::module_& m) {
           },
           "name"_a = "com_force", "weight"_a = 1.0, "kp"_a = nb::none(), "kd"_a = nb::none());
 
+  nb::class_<MomentumTask, TrackingTask>(
+      m, "MomentumTask",
+      "Centroidal momentum: A_g qdd + Adot_g qd = hdot_des + Kd (h_des - h), rows [linear; angular] "
+      "about the CoM, world axes (kp unused: momentum has no position). Angular rows only "
+      "(mask [0, 0, 0, 1, 1, 1]) with h_des = 0: angular momentum damping.")
+      .def(
+          "__init__",
+          [](MomentumTask* self, const std::string& name, double weight, nb::handle kd, nb::handle mask) {
+            new (self) MomentumTask(name, weight);
+            init_gains(*self, nb::none(), kd);
+            if (!mask.is_none()) {  // any sequence of 6 numbers
+              nb::object arr = nb::module_::import_("numpy").attr("asarray")(mask, "float64");
+              self->set_mask(cast_or_raise<VectorXd>(arr, "mask", "6 floats"));
+            }
+          },
+          "name"_a = "momentum", "weight"_a = 1.0, "kd"_a = nb::none(), "mask"_a = nb::none())
+      .def("set_reference", &MomentumTask::set_reference, "momentum"_a, "rate"_a = Vector6d::Zero())
+      .def_prop_ro("momentum_reference", &MomentumTask::momentum_reference, nb::rv_policy::copy)
+      .def_prop_ro("error", &MomentumTask::error, nb::rv_policy::copy, "Last h_des - h.");
+
   nb::class_<ContactForceTask, Task>(
       m, "ContactForceTask",
       "||F_c - F_des||^2 on one contact's net force (3, point) or wrench (6, surface; world axes).")

@@ -46,6 +46,14 @@ class RobotState {
   const Vector3d& com_drift() const { return acom_drift_; }
   const Matrix3Xd& com_jacobian() const { return Jcom_; }
 
+  /// Centroidal momentum matrix A_g (6 x nv, [linear; angular] about the CoM, world axes):
+  /// h = A_g v is the robot's momentum, ḣ = A_g q̈ + Ȧ_g q̇ the total external wrench at the CoM.
+  const Matrix6Xd& centroidal_map() const;
+  /// h = A_g v.
+  Vector6d centroidal_momentum() const;
+  /// Ȧ_g q̇, the momentum rate at q̈ = 0 (computed on demand from this tick's kinematics).
+  Vector6d centroidal_drift() const;
+
  private:
   struct Impl;
   RobotModel robot_;

@@ -41,6 +41,7 @@ from ._wbid import (  # noqa: F401
     JointLimitSettings,
     JointRangeTask,
     LevelReport,
+    MomentumTask,
     PointContact,
     PostureTask,
     QpProblem,

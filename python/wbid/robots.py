@@ -88,6 +88,10 @@ class ControllerGains:
     w_posture: float = 1e-4
     kp_posture: float = 10.0
     kd_posture: float = 6.3
+    # Angular momentum damping (wbid.MomentumTask, angular rows, h_des = 0): 0 = off. What keeps a
+    # humanoid's swinging arm from tipping it over its soles (kd in 1/s).
+    w_momentum: float = 0.0
+    kd_momentum: float = 5.0
 
 
 @dataclasses.dataclass(frozen=True)

@@ -6,6 +6,8 @@
 * trunk orientation (:class:`wbid.FrameTask`, Orientation type, yaw follows the gait heading),
 * swing-foot position (:class:`wbid.FrameTask`, Position type) for the swinging foot only,
 * posture (:class:`wbid.PostureTask`, the standing configuration, low weight),
+* angular momentum damping (:class:`wbid.MomentumTask`) when the gains' ``w_momentum`` > 0
+  (the humanoids': it stays at the CoM's level with priorities),
 * one :class:`wbid.PointContact` per stance foot, linearised friction cone (inner pyramid,
   μ = ``config.friction``), normal force in ``[0, load · f_nominal]``, and torque limits.
 
@@ -110,7 +112,8 @@ class WalkController:
         friction_lead: T (s), how far ahead the velocity deciding the friction's sign is
             predicted (default :data:`wbid.joint_friction.FRICTION_LEAD`, 10 ms).
         priorities: strict priorities instead of weights between the tasks (docs/hierarchy.md):
-            CoM ≻ swing foot ≻ trunk ≻ posture (the stance contacts are hard constraints).
+            CoM ≻ swing foot ≻ trunk ≻ posture (the stance contacts are hard constraints); the
+            angular momentum damping, if any, shares the CoM's level.
         joint_limits: a :class:`wbid.JointLimitSettings` (hard joint position / velocity limits;
             default none, as the crawl needs none).
 
@@ -186,6 +189,10 @@ class WalkController:
             )
             for f in self.feet
         }
+        self.momentum_task = None
+        if g.w_momentum > 0:
+            self.momentum_task = wbid.MomentumTask(name="momentum", weight=g.w_momentum, kd=g.kd_momentum,
+                                                   mask=[0, 0, 0, 1, 1, 1])
         self.contacts = {f: self._make_contact(f) for f in self.feet}
         self.priorities = bool(priorities)
         if self.priorities:
@@ -251,8 +258,8 @@ class WalkController:
                 ctrl.add_contact(self.contacts[f])
             self.contacts[f].set_normal_force_bounds(0.0, self.f_nominal)
             self.contacts[f].set_reference(feet[f], np.array(st.frame_rotation(self.foot_ids[f])))
-        for task in (self.com_task, self.trunk_task, self.posture_task):
-            if not ctrl.has_task(task.name):
+        for task in (self.com_task, self.trunk_task, self.posture_task, self.momentum_task):
+            if task is not None and not ctrl.has_task(task.name):
                 ctrl.add_task(task)
         self.com_task.set_reference(com, np.zeros(3), np.zeros(3))
         self.trunk_task.set_reference(np.zeros(3), self.trunk_rotation0)

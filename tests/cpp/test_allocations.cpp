@@ -138,6 +138,10 @@ void hyq_crawl_allocates_nothing(const std::string& solver, bool priorities) {
   const Vector3d& c0 = setup.c0;
   controller.add_task(std::make_shared<FrameTask>(robot, "trunk", "trunk", 0.5, FrameTaskType::Orientation),
                       priorities ? 2 : 0);
+  auto momentum = std::make_shared<MomentumTask>("momentum", 0.1);  // angular momentum damping
+  momentum->set_kd(5.0);
+  momentum->set_mask((VectorXd(6) << 0, 0, 0, 1, 1, 1).finished());
+  controller.add_task(momentum, priorities ? 2 : 0);
   if (priorities) setup.posture->set_priority(3);
   std::vector<std::shared_ptr<Contact>> contacts;
   std::vector<std::shared_ptr<FrameTask>> swings;

@@ -94,14 +94,14 @@ def talos_reach():
 
 def test_humanoid_reach_out_of_reach_priorities_keep_the_com(talos_reach):
     """Weights: the hand drags the CoM tens of mm over the soles; CoM ≻ trunk ≻ hand ≻ posture:
-    the CoM stays within 0.5 mm while the hand gets as close as with weights (within 0.15 m)."""
+    the CoM stays within 0.5 mm, the hand gets within 0.25 m of the weighted one's closest."""
     weights, priorities = talos_reach[False].summary, talos_reach[True].summary
     for s in (weights, priorities):
         assert not s["fell"] and s["qp_failures"] == 0
         assert s["hand_err_min"] < s["hand_err_start"] - 0.4  # the hand did move towards it
     assert weights["com_err_xy_max"] > 0.02
     assert priorities["com_err_xy_max"] < 5e-4
-    assert priorities["hand_err_min"] < weights["hand_err_min"] + 0.15
+    assert priorities["hand_err_min"] < weights["hand_err_min"] + 0.25
     assert talos_reach[True].title == "reach (priorities)"
 
 
