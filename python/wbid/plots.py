@@ -161,6 +161,8 @@ def plot_reach(results: dict, path: str | pathlib.Path, dpi: int = 110) -> pathl
     fig, axes = plt.subplots(3, 1, figsize=(7.5, 7.5), sharex=True)
     for label, r in results.items():
         t, com = r.logs["t"], r.logs["com"][:, :2]
+        if r.summary.get("fell") and len(t):
+            label = f"{label} (fell at {t[-1]:.2f} s)"
         limit = np.asarray(r.logs["effort_limit"])
         axes[0].plot(t, 1e3 * np.linalg.norm(com - com[0], axis=1), label=label)
         axes[1].plot(t, r.logs["hand_err"], label=label)
