@@ -84,6 +84,7 @@ Solution& Controller::solve_hierarchy(unsigned mask) {
   input_error_ = false;
 
   if (!ws.hierarchy_solver) ws.hierarchy_solver = std::make_unique<HierarchySolver>(settings_.solver);
+  ws.hierarchy_solver->set_tolerance(settings_.hierarchy_tolerance);
   VectorXd& x = in_z ? ws.z_result.y : ws.result.y;
   const QpStatus status = ws.hierarchy_solver->solve(qp, ws.levels, num_levels_, x, sol.levels);
   sol.timings.solve = micros(t1, Clock::now());

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "reserve.hpp"
 
@@ -31,6 +32,12 @@ void HierarchyLevel::resize(int eq_rows, int in_rows, int n) {
 
 HierarchySolver::HierarchySolver(std::string solver) : solver_name_(std::move(solver)) {
   make_solver(solver_name_);  // throws for an unknown name
+}
+
+void HierarchySolver::set_tolerance(double tolerance) {
+  if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
+    throw std::invalid_argument("wbid: the hierarchy tolerance must be finite and >= 0");
+  tolerance_ = tolerance;
 }
 
 bool HierarchySolver::setup_equalities(const QpProblem& hard) {
@@ -72,7 +79,7 @@ QpStatus HierarchySolver::solve(const QpProblem& hard, const std::vector<Hierarc
   if (static_cast<int>(work_.size()) < count) work_.resize(count);
   if (static_cast<int>(reports.size()) != count) reports.resize(count);
   int in_total = 0;
-  for (int k = 0; k < count; ++k) in_total += levels[k].in_rows();
+  for (int k = 0; k < count; ++k) in_total += levels[k].in_rows() + (tolerance_ > 0 ? levels[k].eq_rows() : 0);
   reserve(F_, in_total, n_);
   reserve(F_lo_, in_total);
   reserve(F_hi_, in_total);
@@ -96,7 +103,10 @@ QpStatus HierarchySolver::solve(const QpProblem& hard, const std::vector<Hierarc
     report.residual = residual.norm();
     report.violation = std::sqrt(violation(level));
     fix_inequalities(level);
-    shrink_null_space(w);
+    if (tolerance_ > 0 && k + 1 < count)
+      fix_equalities(level);
+    else
+      shrink_null_space(w);
     report.time = micros(t0, Clock::now());
   }
   if (status != QpStatus::Solved) {
@@ -284,6 +294,20 @@ void HierarchySolver::fix_inequalities(const HierarchyLevel& level) {
   F_lo_.segment(fixed_, p) = level.lower + slack_.head(p);
   F_hi_.segment(fixed_, p) = level.upper + slack_.head(p);
   fixed_ += p;
+}
+
+void HierarchySolver::fix_equalities(const HierarchyLevel& level) {
+  // The level's equality rows at their values t = E x0 (row_values_ + e, from solve()), within
+  // ± tolerance (1 + |t|): bands for the levels below instead of a null space.
+  const int m = level.eq_rows();
+  if (m == 0) return;
+  F_.middleRows(fixed_, m) = level.E;
+  for (int i = 0; i < m; ++i) {
+    const double t = row_values_[i] + level.e[i], band = tolerance_ * (1.0 + std::abs(t));
+    F_lo_[fixed_ + i] = t - band;
+    F_hi_[fixed_ + i] = t + band;
+  }
+  fixed_ += m;
 }
 
 void HierarchySolver::shrink_null_space(Work& w) {

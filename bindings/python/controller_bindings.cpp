@@ -71,6 +71,10 @@ void bind_controller(nb::module_& m) {
       .def_rw("relaxation", &ControllerSettings::relaxation)
       .def_rw("torque_limits", &ControllerSettings::torque_limits)
       .def_rw("joint_limits", &ControllerSettings::joint_limits)
+      .def_rw("hierarchy_tolerance", &ControllerSettings::hierarchy_tolerance,
+              "Strict priorities: 0 keeps each level's equality rows at their optimum exactly; > 0 "
+              "within +- tolerance (1 + |value|), so the levels below stay continuous when a level "
+              "cannot be met.")
       .def_rw("eliminate_contacts", &ControllerSettings::eliminate_contacts,
               "Reduced formulation on legs: solve the equalities leg by leg before the QP.")
       .def_rw("screen_constraints", &ControllerSettings::screen_constraints,
@@ -145,6 +149,9 @@ void bind_controller(nb::module_& m) {
                               "Strict priorities as a cascade of QPs over the hard constraints of a "
                               "QpProblem (its H and g ignored).")
       .def(nb::init<std::string>(), "solver"_a = default_solver())
+      .def_prop_rw("tolerance", &HierarchySolver::tolerance, &HierarchySolver::set_tolerance,
+                   "0: the levels below keep a level's equality rows at their optimum exactly; > 0: "
+                   "within +- tolerance (1 + |value|).")
       .def("solve",
            [](HierarchySolver& h, const QpProblem& hard, const std::vector<HierarchyLevel>& levels) {
              for (const auto& l : levels) {

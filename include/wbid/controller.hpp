@@ -47,6 +47,11 @@ struct ControllerSettings {
   /// solution (the problem is convex), a smaller QP on the ticks where no limit binds. While a
   /// limit binds (it did at the last tick) the whole problem is solved at once.
   bool screen_constraints = true;
+  /// Strict priorities: 0 keeps each level's equality rows at exactly their optimum (null-space
+  /// elimination); > 0 keeps them within a band of ± tolerance × (1 + |value|) around it, so
+  /// the levels below are not squeezed onto a face of the constraints that switches from tick to
+  /// tick when a level cannot be met (their solution is continuous then; docs/hierarchy.md).
+  double hierarchy_tolerance = 0.0;
 };
 
 /// Solved: the problem as stated. Relaxed: the hard problem had no solution; the relaxed one's

@@ -72,6 +72,12 @@ class HierarchySolver {
   /// this (in singular value, relative to its strongest) count as flat, and stay free below.
   static constexpr double kRankThreshold = 1e-7;
 
+  /// 0 (default): the levels below keep each level's equality rows at their optimal values t
+  /// exactly (x stays in their null space). > 0: within |E x − t| <= tolerance (1 + |t|), as
+  /// inequality rows, for every level but the last.
+  void set_tolerance(double tolerance);
+  double tolerance() const { return tolerance_; }
+
  private:
   // Everything whose size depends on the level: one per level, so that a tick like the last one
   // allocates nothing.
@@ -93,6 +99,7 @@ class HierarchySolver {
   bool try_unconstrained(Work& w, const QpProblem& hard, const HierarchyLevel& level, LevelReport& report);
   /// Removes from N the directions of the level's equality rows (E N).
   void shrink_null_space(Work& w);
+  void fix_equalities(const HierarchyLevel& level);
   /// Appends the level's inequality rows to the fixed ones, bounds shifted by their violation.
   void fix_inequalities(const HierarchyLevel& level);
   /// Σ w s² of the level's inequality rows at x0.
@@ -108,6 +115,7 @@ class HierarchySolver {
   MatrixXd F_;  // inequality rows of the levels above, with their bounds
   VectorXd F_lo_, F_hi_;
   int fixed_ = 0;
+  double tolerance_ = 0.0;
 };
 
 }  // namespace wbid

@@ -35,6 +35,10 @@ class Reach:
             acceleration stays small when the target is far.
         weight: its weight (with weights; irrelevant with priorities, one task per level).
         limits_horizon: horizon of the hard joint position and velocity limits (s).
+        hierarchy_tolerance: with priorities, how far below the levels may move a level's task
+            values from their optimum (``ControllerSettings.hierarchy_tolerance``, relative):
+            Talos reaching 1.2 m ahead, the legs' tick-to-tick torque jumps fall from 160 N m
+            (0, exact) to 13 N m at 1e-3, the CoM moving 0.08 mm instead of 0.07.
     """
 
     frame: Optional[str] = None
@@ -43,6 +47,7 @@ class Reach:
     kd: float = 6.3
     weight: float = 1.0
     limits_horizon: float = 0.05
+    hierarchy_tolerance: float = 1e-3
 
     def frame_of(self, config) -> str:
         if self.frame is not None:

@@ -103,8 +103,9 @@ def run_stand(
     ckw = dict(formulation=formulation, solver=solver, com_level=com_level)
     q0 = settled_configuration(sim, config, **ckw) if settled_start else reference_configuration(config, sim.pin_model)
     sim.reset(q0)
-    wc = WalkController(config, sim.urdf_text, priorities=priorities,
-                        joint_limits=reach.joint_limits() if reach is not None else None, **ckw)
+    extra = {} if reach is None else dict(joint_limits=reach.joint_limits(),
+                                          hierarchy_tolerance=reach.hierarchy_tolerance)
+    wc = WalkController(config, sim.urdf_text, priorities=priorities, **extra, **ckw)
     q, v = sim.state()
     com0, feet0 = wc.start(q, v, q_posture=q0)
     hand = reach.add_to(wc) if reach is not None else None

@@ -116,6 +116,9 @@ class WalkController:
             angular momentum damping, if any, shares the CoM's level.
         joint_limits: a :class:`wbid.JointLimitSettings` (hard joint position / velocity limits;
             default none, as the crawl needs none).
+        hierarchy_tolerance: ``ControllerSettings.hierarchy_tolerance`` (with ``priorities``):
+            0 exact, > 0 the levels below may move a level's task values by that much
+            (relative), which keeps their solution continuous when a level cannot be met.
 
     Usage: :meth:`start` once with the initial state, then per tick :meth:`set_reference` with
     the planner's reference and :meth:`step` (or :meth:`control`, both at once).
@@ -140,6 +143,7 @@ class WalkController:
         friction_lead: float = FRICTION_LEAD,
         priorities: bool = False,
         joint_limits=None,
+        hierarchy_tolerance: float = 0.0,
     ):
         import wbid
 
@@ -160,6 +164,7 @@ class WalkController:
         settings.torque_limits = torque_limits
         if joint_limits is not None:
             settings.joint_limits = joint_limits
+        settings.hierarchy_tolerance = float(hierarchy_tolerance)
         self.settings = settings
         self.ctrl = wbid.Controller(self.robot, settings)
 

@@ -64,8 +64,8 @@ RobotModel load(const std::string& urdf, const std::string& srdf) {
 /// reference configuration `ref`, its state updated there (q0, zero velocity).
 struct CoMPostureController {
   CoMPostureController(const RobotModel& robot, const std::string& solver, double kp, double kd,
-                       const std::string& ref)
-      : controller(robot, settings(solver)),
+                       const std::string& ref, double hierarchy_tolerance = 0.0)
+      : controller(robot, settings(solver, hierarchy_tolerance)),
         com(std::make_shared<CoMTask>("com", 1.0)),
         posture(std::make_shared<PostureTask>(robot, "posture", 1e-2)),
         q0(robot.reference_configuration(ref)),
@@ -79,9 +79,10 @@ struct CoMPostureController {
     controller.update(q, v);
     c0 = controller.state().com();
   }
-  static ControllerSettings settings(const std::string& solver) {
+  static ControllerSettings settings(const std::string& solver, double hierarchy_tolerance) {
     ControllerSettings s;
     s.solver = solver;
+    s.hierarchy_tolerance = hierarchy_tolerance;
     s.friction_margin = 1.0;  // as the walking controller: its task allocates nothing either
     return s;
   }
@@ -128,9 +129,9 @@ TEST(AllocationCounter, InterposerCounts) {
 class Allocations : public ::testing::TestWithParam<std::string> {};
 
 /// HyQ's crawl switches, weighted or with four strict levels (CoM ≻ swing foot ≻ trunk ≻ posture).
-void hyq_crawl_allocates_nothing(const std::string& solver, bool priorities) {
+void hyq_crawl_allocates_nothing(const std::string& solver, bool priorities, double tolerance = 0.0) {
   RobotModel robot = load("/hyq_description/robots/hyq_no_sensors.urdf", "/hyq_description/srdf/hyq.srdf");
-  CoMPostureController setup(robot, solver, 100.0, 20.0, "standing");
+  CoMPostureController setup(robot, solver, 100.0, 20.0, "standing", tolerance);
   Controller& controller = setup.controller;
   CoMTask& com = *setup.com;
   const VectorXd& q0 = setup.q0;
@@ -189,6 +190,10 @@ TEST_P(Allocations, HyqStepsAndContactSwitchesAllocateNothing) { hyq_crawl_alloc
 
 TEST_P(Allocations, HyqHierarchyWithContactSwitchesAllocatesNothing) {
   hyq_crawl_allocates_nothing(GetParam(), true);
+}
+
+TEST_P(Allocations, HyqHierarchyWithATolerance) {  // the levels' equality rows kept as bands
+  hyq_crawl_allocates_nothing(GetParam(), true, 1e-3);
 }
 
 TEST_P(Allocations, TalosStandingAllocatesNothing) {

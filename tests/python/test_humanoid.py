@@ -102,6 +102,8 @@ def test_humanoid_reach_out_of_reach_priorities_keep_the_com(talos_reach):
     assert weights["com_err_xy_max"] > 0.02
     assert priorities["com_err_xy_max"] < 5e-4
     assert priorities["hand_err_min"] < weights["hand_err_min"] + 0.25
+    # the hierarchy's tolerance (Reach.hierarchy_tolerance 1e-3): 160 N m jumps when exact
+    assert priorities["torque_jump_max"] < 30.0
     assert talos_reach[True].title == "reach (priorities)"
 
 
