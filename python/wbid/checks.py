@@ -111,8 +111,8 @@ def _pct(x: float) -> str:
 def failed_checks(summary: Mapping, checks: RunChecks, kind: str = "walk") -> list[str]:
     """One line per failed check of a ``kind`` ("walk" or "stand") run's ``summary``; empty when
     the run passed. A metric missing from the summary is not checked."""
-    if kind not in ("walk", "stand"):
-        raise ValueError(f"kind must be 'walk' or 'stand', got {kind!r}")
+    if kind not in ("walk", "stand", "arm"):
+        raise ValueError(f"kind must be 'walk', 'stand' or 'arm', got {kind!r}")
     c, s, out = checks, summary, []
     if s.get("fell"):
         reason = s.get("fall_reason") or ""
@@ -127,10 +127,12 @@ def failed_checks(summary: Mapping, checks: RunChecks, kind: str = "walk") -> li
             if key in s and not (s[key] <= bound):
                 out.append(f"{key} {_mm(s[key])} > {_mm(bound)}")
         slip = "contact_slip_max"
-    else:
+    elif kind == "stand":
         if "com_drift" in s and not (s["com_drift"] <= c.max_com_drift):
             out.append(f"com_drift {_mm(s['com_drift'])} > {_mm(c.max_com_drift)}")
         slip = "foot_slip_max"
+    else:
+        slip = None  # an arm: no feet
     if slip in s and not (s[slip] <= c.max_foot_slip):
         out.append(f"{slip} {_mm(s[slip])} > {_mm(c.max_foot_slip)}")
     if "tau_saturated_fraction" in s and not (s["tau_saturated_fraction"] <= c.max_saturated_fraction):
@@ -142,12 +144,12 @@ def failed_checks(summary: Mapping, checks: RunChecks, kind: str = "walk") -> li
 def describe_checks(checks: RunChecks, kind: str = "walk") -> str:
     """The thresholds in one line, as printed in the summary."""
     c = checks
-    parts = ["no fall", f"qp_failures <= {int(c.max_qp_failures)}"]
+    parts = ([] if kind == "arm" else ["no fall"]) + [f"qp_failures <= {int(c.max_qp_failures)}"]
     if kind == "walk":
         parts += [f"distance >= {_pct(c.min_distance_fraction)} of planned",
                   f"com_err_xy_rms <= {_mm(c.max_com_err_xy_rms)}", f"com_err_xy_max <= {_mm(c.max_com_err_xy)}",
                   f"contact_slip_max <= {_mm(c.max_foot_slip)}"]
-    else:
+    elif kind == "stand":
         parts += [f"com_drift <= {_mm(c.max_com_drift)}", f"foot_slip_max <= {_mm(c.max_foot_slip)}"]
     parts.append(f"|tau| >= {c.torque_saturation:g} limit on <= {_pct(c.max_saturated_fraction)} of the ticks")
     return ", ".join(parts)

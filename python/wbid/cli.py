@@ -126,6 +126,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="strict priorities CoM > trunk > hand > posture (default: weights)")
     m.add_argument("--compare", action="store_true",
                    help="run weights and priorities side by side (the exit code is the priorities run's)")
+    r.add_argument("--space", choices=["task", "joint"], default="task",
+                   help="an arm (ur5, panda): track the hand (task space) or every joint (joint space)")
     r.add_argument("--solver", choices=solvers, default=default_solver)
     r.add_argument("--plot", default=None, help="write the figure (CoM error, hand error, torques) to this .png")
 
@@ -192,7 +194,8 @@ def _standing_pose(config, frames=()):
 
     try:
         model = build_model(config)
-        missing = [f for f in (*config.foot_frames, config.trunk_link, *frames) if not model.existFrame(f)]
+        body = () if config.fixed_base else (*config.foot_frames, config.trunk_link)
+        missing = [f for f in (*body, *frames) if not model.existFrame(f)]
         if missing:  # before reference_configuration, which would index past the frames
             raise ValueError(f"frames {missing} (foot_frames, trunk_link, hand) are not in {config.urdf}")
         q = reference_configuration(config, model)
@@ -248,7 +251,14 @@ def _prepare(args):
         if args.duration > MAX_SIMULATED_SECONDS:
             raise UsageError(f"--duration {args.duration:g}: at most {MAX_SIMULATED_SECONDS:g} s")
         hand = ()
+        if args.command == "stand" and config.fixed_base:
+            raise UsageError(f"--robot {config.name}: an arm has nothing to balance (wbid reach --robot {config.name})")
         if args.command == "reach":
+            if config.fixed_base and (args.compare or args.priorities or args.plot):
+                raise UsageError(f"--robot {config.name}: --compare, --priorities and --plot are a "
+                                 "balancing robot's (an arm: --space task | joint)")
+            if not config.fixed_base and args.space != "task":
+                raise UsageError(f"--space joint is an arm's, not {config.name}'s")
             if args.plot is not None:
                 _check_path(args.plot, (".png",), "--plot")
             from .reach import Reach
@@ -332,6 +342,14 @@ def _stand(args, config) -> int:
 def _reach(args, config) -> int:
     from .reach import DEFAULT_CLI_OFFSET, Reach
     from .stand import run_stand
+
+    if config.fixed_base:
+        from .arm import run_arm
+
+        result = run_arm(config, args.duration, args.space, tuple(args.target) if args.target else DEFAULT_CLI_OFFSET,
+                         hand=args.hand, solver=args.solver)
+        print(result.format_summary())
+        return EXIT_OK if result.ok else EXIT_FAILED
 
     reach = Reach(frame=args.hand, offset=tuple(args.target) if args.target else DEFAULT_CLI_OFFSET)
     modes = (False, True) if args.compare else (args.priorities,)

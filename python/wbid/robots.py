@@ -112,7 +112,10 @@ class RobotConfig:
     Attributes:
         name: short name ("hyq", "solo12", "go2").
         urdf: URDF path relative to ``robots_dir``.
-        foot_frames: Pinocchio frame names of the feet, in crawl (swing) order.
+        foot_frames: Pinocchio frame names of the feet, in crawl (swing) order (none for a fixed
+            base).
+        base: "free" (a free-flyer root joint: legged robots) or "fixed" (the URDF root welded to
+            the world: arms; no feet, no trunk).
         foot_radius: radius of the foot contact sphere centred at each foot frame (m); for
             soles 0 (the foot frame is on the sole's contact surface).
         trunk_link: URDF link whose collision geometry may touch the ground.
@@ -145,8 +148,9 @@ class RobotConfig:
 
     name: str
     urdf: str
-    foot_frames: tuple[str, ...]
-    trunk_link: str
+    foot_frames: tuple[str, ...] = ()
+    trunk_link: str = ""
+    base: str = "free"
     foot_radius: float = 0.0
     srdf: str | None = None
     reference: str = "standing"
@@ -178,6 +182,10 @@ class RobotConfig:
         return clean_urdf(self.urdf_path, self.robots_dir, joints=self.joints,
                           foot_frames=self.foot_frames, foot_offset=self.foot_offset,
                           extra_frames=self.extra_frames)
+
+    @property
+    def fixed_base(self) -> bool:
+        return self.base == "fixed"
 
     @property
     def has_soles(self) -> bool:
@@ -214,14 +222,21 @@ def load_config(name_or_path: str | pathlib.Path) -> RobotConfig:
     unknown = set(data) - fields
     if unknown:
         raise ValueError(f"{path}: unknown keys {sorted(unknown)}")
-    missing = [k for k in _REQUIRED_KEYS if k not in data]
+    base = data.setdefault("base", "free")
+    if base not in ("free", "fixed"):
+        raise ValueError(f"{path}: base must be \"free\" or \"fixed\", got {base!r}")
+    required = _REQUIRED_KEYS if base == "free" else ("urdf",)
+    missing = [k for k in required if k not in data]
     if missing:
         raise ValueError(f"{path}: missing required keys {missing}")
+    if base == "fixed" and (data.get("foot_frames") or "trunk_link" in data):
+        raise ValueError(f"{path}: a fixed base has no foot_frames or trunk_link")
     data.setdefault("name", path.stem)
-    data["foot_frames"] = tuple(data["foot_frames"])
+    data["foot_frames"] = tuple(data.get("foot_frames", ()))
     data["hand_frames"] = tuple(data.get("hand_frames", ()))
     _convert_model_keys(data, path)
-    _convert_foot_keys(data, path)
+    if base == "free":
+        _convert_foot_keys(data, path)
     if "robots_dir" in data:
         data["robots_dir"] = pathlib.Path(data["robots_dir"])
     cfg = RobotConfig(controller=controller, gait=gait, checks=checks, joints=joints, **data)
@@ -408,11 +423,15 @@ def clean_urdf(path: str | pathlib.Path, robots_dir: str | pathlib.Path | None =
 # --------------------------------------------------------------------------------------------
 
 
-def build_model(config: RobotConfig):
-    """Pinocchio model with a free-flyer root joint built from the cleaned URDF text."""
+def build_model(config: RobotConfig, urdf_text: str | None = None):
+    """Pinocchio model built from the cleaned URDF text (default ``config.urdf_text()``), with a
+    free-flyer root joint unless the config's base is fixed."""
     import pinocchio as pin
 
-    return pin.buildModelFromXML(config.urdf_text(), pin.JointModelFreeFlyer())
+    text = config.urdf_text() if urdf_text is None else urdf_text
+    if config.fixed_base:
+        return pin.buildModelFromXML(text)
+    return pin.buildModelFromXML(text, pin.JointModelFreeFlyer())
 
 
 def srdf_state_names(config: RobotConfig) -> list[str]:
@@ -459,6 +478,8 @@ def reference_configuration(config: RobotConfig, model=None) -> np.ndarray:
     else:
         q = np.array(pin.neutral(model), dtype=float)
     _set_joint_angles(model, q, config.reference_joints, f"{config.name}: reference_joints")
+    if config.fixed_base:
+        return q
     data = model.createData()
     pin.framesForwardKinematics(model, data, q)
     q[2] += config.foot_radius - min(_contact_heights(config, model, data))

@@ -11,7 +11,7 @@ import numpy as np
 from . import checks as _checks
 from .gait import CrawlParams
 
-__all__ = ["WalkResult", "StandResult", "format_summary"]
+__all__ = ["ArmResult", "WalkResult", "StandResult", "format_summary"]
 
 
 class _Judged:
@@ -92,13 +92,21 @@ class StandResult(_Judged):
         return self._with_verdict(f"{self.robot} {self.title}")
 
 
+@dataclasses.dataclass
+class ArmResult(StandResult):
+    """Logs and summary of one :func:`wbid.arm.run_arm` (judged as an arm: QP failures, torque
+    saturation)."""
+
+    kind = "arm"
+
+
 _UNITS = {
     "distance": "m", "mean_speed": "m/s", "duration": "s", "wall_time": "s",
     "com_err_xy_max": "m", "com_err_xy_rms": "m", "com_err_3d_max": "m", "com_err_3d_rms": "m",
     "swing_err_max": "m", "foot_slip_max": "m", "contact_slip_max": "m", "step_time_median_us": "µs",
     "step_time_p99_us": "µs", "base_height_min": "m", "base_height_max": "m", "base_z_ptp": "m",
     "base_roll_ptp": "rad", "base_pitch_ptp": "rad",
-    "base_drift": "m", "hand_err_start": "m", "hand_err_min": "m", "hand_err_final": "m", "torque_jump_max": "N m", "estimate_error_xy": "m", "planned_distance": "m", "com_drift": "m",
+    "base_drift": "m", "hand_track_err_rms": "m", "hand_track_err_max": "m", "joint_err_rms": "rad", "joint_err_max": "rad", "hand_err_start": "m", "hand_err_min": "m", "hand_err_final": "m", "torque_jump_max": "N m", "estimate_error_xy": "m", "planned_distance": "m", "com_drift": "m",
 }
 
 

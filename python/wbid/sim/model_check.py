@@ -78,7 +78,8 @@ def _close(a, b, atol: float, scale: float) -> bool:
 def check_inertias(pin_model, mj_model: mujoco.MjModel, root_body: int) -> None:
     """Raise ValueError naming the first body whose mass, CoM or inertia differ between the
     Pinocchio model and the MuJoCo model (beyond :data:`MASS_RTOL` and small absolute floors),
-    and the two values; also the total masses (MuJoCo: subtree of ``root_body``)."""
+    and the two values; also the total masses (MuJoCo: subtree of ``root_body``; None: a fixed
+    base, no total)."""
     ref = body_inertias_pinocchio(pin_model)
     sim = body_inertias_mujoco(mj_model)
     missing = sorted(set(ref) ^ set(sim))
@@ -96,6 +97,8 @@ def check_inertias(pin_model, mj_model: mujoco.MjModel, root_body: int) -> None:
         if not _close(i_ref, i_sim, _INERTIA_ATOL, float(np.max(np.abs(i_ref)))):
             raise ValueError(f"{where}: inertia Pinocchio {np.round(i_ref, 8).tolist()} kg m^2, "
                              f"MuJoCo {np.round(i_sim, 8).tolist()} kg m^2")
+    if root_body is None:  # a fixed base: the moving bodies are all there is to simulate
+        return
     total_pin = float(sum(v[0] for v in ref.values()))
     total_mj = float(mj_model.body_subtreemass[root_body])
     if not _close(total_pin, total_mj, _MASS_ATOL, total_pin):

@@ -22,8 +22,9 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
-from ..robots import RobotConfig, load_config, reference_configuration
+from ..robots import RobotConfig, build_model, load_config, reference_configuration
 from .conversions import JointMap
+from .fixed_base import FixedBaseJointMap
 from .ground import GroundParams, GroundPatch, soft_contact_params
 from .model_check import check_inertias
 from .spec import add_ground, build_robot_spec
@@ -56,13 +57,14 @@ class MujocoSim:
                  patches: Sequence[GroundPatch] = (), impratio: float = 100.0):
         self.config = load_config(config) if isinstance(config, str) else config
         self.urdf_text = self.config.urdf_text()
-        self.pin_model = pin.buildModelFromXML(self.urdf_text, pin.JointModelFreeFlyer())
+        self.pin_model = build_model(self.config, self.urdf_text)
         spec, info = build_robot_spec(self.config, self.urdf_text, timestep, impratio)
         add_ground(spec, info, self.config.friction, ground, patches)
         self.spec = spec
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
-        self.joint_map = JointMap.from_models(self.pin_model, self.model)
+        self.joint_map = (FixedBaseJointMap if self.config.fixed_base else JointMap).from_models(
+            self.pin_model, self.model)
         self.foot_frames = tuple(self.config.foot_frames)
 
         m = self.model
@@ -75,7 +77,7 @@ class MujocoSim:
         self.trunk_geoms = [name2id(mujoco.mjtObj.mjOBJ_GEOM, g) for g in info.trunk_geoms]
         self.dropped_meshes = info.dropped_meshes
         # The simulated robot must be the controller's: masses and inertias per moving body.
-        check_inertias(self.pin_model, m, self.base_body)
+        check_inertias(self.pin_model, m, None if self.config.fixed_base else self.base_body)
         self.total_mass = float(m.body_subtreemass[self.base_body])
 
         self.diag_a = None
@@ -140,7 +142,9 @@ class MujocoSim:
         mujoco.mj_step(self.model, self.data)
 
     def base_height(self) -> float:
-        """z of the base (root joint) frame origin in the world (m)."""
+        """z of the base (root joint) frame origin in the world (m); a fixed base's: 0."""
+        if self.config.fixed_base:
+            return 0.0
         return float(self.data.qpos[self.joint_map.base_qpos + 2])
 
     # ------------------------------------------------------------------ feet and contacts

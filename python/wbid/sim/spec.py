@@ -1,7 +1,8 @@
 """Build the MuJoCo model (``mujoco.MjSpec``) of a wbid robot from its cleaned URDF text.
 
 What is added to the URDF import (following the shared simulation notes):
-- a free joint on the root body (MuJoCo welds the URDF root to the world);
+- a free joint on the root body (MuJoCo welds the URDF root to the world), unless the config's
+  base is fixed (an arm);
 - a site and a collision sphere (``config.foot_radius``) at every foot frame (the sphere centre:
   a config's ``foot_offset`` has already moved the foot frames there in the cleaned URDF, for
   Pinocchio too); for soles, a thin box whose bottom face is the ``sole_size`` rectangle of the
@@ -144,7 +145,8 @@ def build_robot_spec(config, urdf_text: str, timestep: float = 1e-3,
     _fix_meshes(spec, info)
 
     root = spec.worldbody.first_body()
-    root.add_freejoint(name="root_joint")
+    if not config.fixed_base:  # MuJoCo welds the URDF root to the world: an arm's base
+        root.add_freejoint(name="root_joint")
     info.root_body = root.name
 
     # Collision filtering: URDF collision geoms collide only if on the trunk link.
