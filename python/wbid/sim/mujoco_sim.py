@@ -20,7 +20,6 @@ from typing import Sequence
 
 import mujoco
 import numpy as np
-import pinocchio as pin
 
 from ..robots import RobotConfig, build_model, load_config, reference_configuration
 from .conversions import JointMap
