@@ -197,6 +197,7 @@ QpStatus HierarchySolver::solve_level(Work& w, const QpProblem& hard, const Hier
   // stays definite and well conditioned. Without flat directions: one solve.
   w.g0 = qp.g.head(r);
   w.center.setZero(r);
+  double lam = lambda, previous = std::numeric_limits<double>::infinity();
   for (int it = 0; it < (flat > 0 ? kMaxProximalSteps : 1); ++it) {
     w.solver->solve(qp, w.result);
     report.iterations += w.result.iterations;
@@ -205,13 +206,25 @@ QpStatus HierarchySolver::solve_level(Work& w, const QpProblem& hard, const Hier
     const double step = (u - w.center).cwiseAbs().maxCoeff();
     w.center = u;
     if (step <= kProximalTolerance * (1.0 + w.center.cwiseAbs().maxCoeff())) break;
+    // Slow progress (the proximal term dominates a weakly curved direction): a weaker term.
+    if (step > 0.3 * previous && lam > kMinProximal * curvature) {
+      const double next = std::max(0.1 * lam, kMinProximal * curvature);
+      if (m > 0) {
+        Huu.selfadjointView<Eigen::Lower>().rankUpdate(w.Q.rightCols(flat), next - lam);
+        Huu.triangularView<Eigen::StrictlyUpper>() = Huu.transpose();
+      } else {
+        Huu.diagonal().array() += next - lam;
+      }
+      lam = next;
+    }
+    previous = step;
     if (m > 0) {
       w.flat_center.resize(flat);
       w.flat_center.noalias() = w.Q.rightCols(flat).transpose() * w.center;
       qp.g.head(r) = w.g0;
-      qp.g.head(r).noalias() -= lambda * w.Q.rightCols(flat) * w.flat_center;
+      qp.g.head(r).noalias() -= lam * w.Q.rightCols(flat) * w.flat_center;
     } else {
-      qp.g.head(r) = w.g0 - lambda * w.center;
+      qp.g.head(r) = w.g0 - lam * w.center;
     }
   }
   report.active_rows = static_cast<int>((w.result.active.array() != 0).count());

@@ -66,8 +66,11 @@ class HierarchySolver {
   /// (u: the step from the levels above's solution; u_j: the last proximal iterate).
   static constexpr double kProximal = 1e-4;
   /// Proximal iterations per level at most, and their stop: a step below this (relative to u).
-  static constexpr int kMaxProximalSteps = 12;
+  static constexpr int kMaxProximalSteps = 20;
   static constexpr double kProximalTolerance = 1e-11;
+  /// When a proximal step shrinks by less than 0.3, the term is weakened 10× (down to this,
+  /// relative to the level's largest curvature): a weakly curved direction converges then.
+  static constexpr double kMinProximal = 1e-10;
   /// Relative threshold of the rank decisions (null spaces): a level's directions weaker than
   /// this (in singular value, relative to its strongest) count as flat, and stay free below.
   static constexpr double kRankThreshold = 1e-7;

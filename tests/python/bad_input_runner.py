@@ -10,6 +10,14 @@ value of its last expression is the result. Prints one line: ``RAISED <type>: <m
 ``COMMAND <status>`` (the relaxed problem's or the damping mode's finite command, with a message),
 ``BAD-SOLUTION <why>`` (a failed Solution with non-zero or NaN outputs, or an ok one with NaN), or
 ``OK``. A crash shows as the process's return code.
+
+    python bad_input_runner.py --batch < cases.json
+
+runs each CODE of a JSON list in its own process too, forked from this one once the set-up above
+is done (what a fresh runner does before the case), and prints a JSON list of
+``{"returncode", "stdout", "stderr"}``, one per case, as ``subprocess.run`` would give them
+(a signal: minus its number; a case gets 120 s). The forks spare each case the ≈ 0.5 s of
+interpreter start and imports.
 """
 
 import ast
@@ -61,5 +69,46 @@ def run(code: str) -> str:
     return describe(result)
 
 
+def _forked(code: str, timeout: int = 120) -> dict:
+    """Run one case in a child process forked from this one (stdout / stderr to files)."""
+    import os
+    import tempfile
+    import traceback
+
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:  # the child: the case, then exit without running the parent's clean-up
+            status = 1
+            try:
+                os.dup2(out.fileno(), 1)
+                os.dup2(err.fileno(), 2)
+                import signal
+
+                signal.alarm(timeout)  # a hung case dies of SIGALRM
+                print(run(code))
+                status = 0
+            except BaseException:  # noqa: BLE001 - as an uncaught exception of a fresh runner
+                traceback.print_exc()
+            finally:
+                sys.stdout.flush()
+                sys.stderr.flush()
+                os._exit(status)
+        _, wait_status = os.waitpid(pid, 0)
+        returncode = os.waitstatus_to_exitcode(wait_status)
+        texts = []
+        for f in (out, err):
+            f.seek(0)
+            texts.append(f.read().decode(errors="replace"))
+    return {"returncode": returncode, "stdout": texts[0], "stderr": texts[1]}
+
+
 if __name__ == "__main__":
-    print(run(sys.argv[1]))
+    if sys.argv[1:] == ["--batch"]:
+        import json
+
+        results = [_forked(code) for code in json.load(sys.stdin)]
+        sys.stdout.write(json.dumps(results))
+    else:
+        print(run(sys.argv[1]))

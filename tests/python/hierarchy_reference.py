@@ -1,7 +1,8 @@
 """An independent cascade for strict priorities: one generic QP per level (proxsuite's dense
 solver), the levels above kept at their optima by constraints on x — equalities E_j x = E_j x_j*
 stacked as they come (redundant rows and all), inequality rows within bounds shifted by their
-optimal violation. Nothing of wbid's HierarchySolver (null spaces, proximal terms) is reused."""
+optimal violation; each level's point polished on its active set (the KKT system, least
+squares). Nothing of wbid's HierarchySolver (null spaces, proximal terms) is reused."""
 
 from __future__ import annotations
 
@@ -15,7 +16,31 @@ def _clip_inf(v):
     return np.clip(np.asarray(v, float), -BIG, BIG)
 
 
-def reference_cascade(hard, levels, eps=1e-12, slack=1e-12, max_iter=20000):
+def _cost(y, H, g):
+    return 0.5 * y @ H @ y + g @ y
+
+
+def _polish(y, H, g, A, b, C, lc, uc, tol=1e-7):
+    """The solver's point refined on its active set: the KKT system of the equality rows and the
+    inequality rows at a bound (least squares: flat directions and redundant rows allowed),
+    kept when it is feasible to 1e-11 and no worse; an interior-point-like solver stops at
+    ≈ 1e-9 of the optimum, the polished point is exact to rounding for the right active set."""
+    cy = C @ y
+    scale = 1.0 + np.abs(cy)
+    at_lo, at_hi = cy - lc <= tol * scale, uc - cy <= tol * scale
+    rows = np.vstack([A, C[at_lo], C[at_hi]])
+    rhs = np.concatenate([b, lc[at_lo], uc[at_hi]])
+    k, m = len(y), rows.shape[0]
+    K = np.block([[H, rows.T], [rows, np.zeros((m, m))]])
+    sol = np.linalg.lstsq(K, np.concatenate([-g, rhs]), rcond=1e-13)[0]
+    z = sol[:k]
+    cz = C @ z
+    ok = (np.all(np.abs(A @ z - b) <= 1e-11 * (1 + np.abs(b))) and np.all(cz >= lc - 1e-11 * (1 + np.abs(cz)))
+          and np.all(cz <= uc + 1e-11 * (1 + np.abs(cz))) and _cost(z, H, g) <= _cost(y, H, g) + 1e-12)
+    return z if ok else y
+
+
+def reference_cascade(hard, levels, eps=1e-11, slack=1e-12, max_iter=2000):
     """Returns (x, costs): the solution and each level's optimal cost ‖E x − e‖² + Σ w s².
 
     The optima above are kept within ``slack`` (an exact optimal set is often a single point on
@@ -56,10 +81,13 @@ def reference_cascade(hard, levels, eps=1e-12, slack=1e-12, max_iter=20000):
         if x is None:
             qp.solve()
         else:  # from the levels above's solution: feasible, and near this level's optimum
-            qp.solve(np.concatenate([x, D @ x - np.clip(D @ x, level.lower, level.upper)]), None, None)
+            # (zero duals: None left them to uninitialised memory, and some solves then ran for minutes)
+            qp.solve(np.concatenate([x, D @ x - np.clip(D @ x, level.lower, level.upper)]),
+                     np.zeros(A.shape[0]), np.zeros(C.shape[0]))
         if qp.results.info.status != proxsuite.proxqp.PROXQP_SOLVED:
             raise RuntimeError(f"reference QP: {qp.results.info.status}")
-        x = qp.results.x[:n].copy()
+        y = _polish(qp.results.x, H, g, A, b, C, lc, uc)
+        x = y[:n].copy()
         s = D @ x - np.clip(D @ x, level.lower, level.upper)
         costs.append(float(np.sum((E @ x - e) ** 2) + np.sum(w * s * s)))
         if E.shape[0]:

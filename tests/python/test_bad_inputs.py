@@ -1,10 +1,13 @@
 """Bad input never crashes wbid and never comes back as a silent answer.
 
 Each case runs in its own process (bad_input_runner.py), so a segfault fails that case, not the
-run. Expected: a clear exception naming the problem, or a failed Solution (ok False, status and
-message set, zero outputs).
+run: all of them forked, one by one, from one runner that has imported wbid and loaded the robots
+(``--batch``; a fresh interpreter per case cost ≈ 45 s), the harness itself checked against a
+fresh runner below. Expected: a clear exception naming the problem, or a failed Solution (ok
+False, status and message set, zero outputs).
 """
 
+import json
 import os
 import pathlib
 import subprocess
@@ -120,20 +123,46 @@ CASES = [
 ]
 
 
+SEGFAULT = "import ctypes; ctypes.string_at(0)"
+
+
 def run_case(code: str) -> subprocess.CompletedProcess:
+    """One case in a fresh runner process."""
     return subprocess.run([sys.executable, str(RUNNER), code], capture_output=True, text=True,
                           timeout=120, env=dict(os.environ))
 
 
+@pytest.fixture(scope="module")
+def batch():
+    """Every case (and a segfault) through ``bad_input_runner.py --batch``: code -> the case
+    process's {returncode, stdout, stderr}."""
+    codes = [c[1] for c in CASES] + [SEGFAULT]
+    proc = subprocess.run([sys.executable, str(RUNNER), "--batch"], input=json.dumps(codes), capture_output=True,
+                          text=True, timeout=120 * len(codes), env=dict(os.environ))
+    assert proc.returncode == 0, f"the batch runner failed ({proc.returncode}): {proc.stderr[-2000:]}"
+    results = json.loads(proc.stdout)
+    assert len(results) == len(codes)
+    return dict(zip(codes, results))
+
+
 @pytest.mark.parametrize("code, expected", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
-def test_bad_input(code, expected):
-    proc = run_case(code)
-    assert proc.returncode == 0, f"crashed (return code {proc.returncode}): {proc.stderr[-2000:]}"
-    line = proc.stdout.strip().splitlines()[-1]
+def test_bad_input(batch, code, expected):
+    proc = batch[code]
+    assert proc["returncode"] == 0, f"crashed (return code {proc['returncode']}): {proc['stderr'][-2000:]}"
+    line = proc["stdout"].strip().splitlines()[-1]
     assert line.startswith(expected), line
 
 
-def test_runner_reports_a_crash():
-    """The harness itself: a segfault in a case is seen as a non-zero return code."""
-    proc = run_case("import ctypes; ctypes.string_at(0)")
-    assert proc.returncode != 0
+def test_runner_reports_a_crash(batch):
+    """The harness itself: a segfault in a case is seen as a non-zero return code, by a fresh
+    runner and by the batch's forked case process (which leaves the other cases alone)."""
+    assert run_case(SEGFAULT).returncode != 0
+    assert batch[SEGFAULT]["returncode"] != 0
+
+
+@pytest.mark.parametrize("case", ["q-short", "solution-kept-over-ticks", "infeasible-forces"])
+def test_batch_case_reports_what_a_fresh_runner_does(batch, case):
+    """The forked case process answers as a fresh runner process does."""
+    code = next(c[1] for c in CASES if c[0] == case)
+    fresh = run_case(code)
+    assert (batch[code]["returncode"], batch[code]["stdout"]) == (fresh.returncode, fresh.stdout)

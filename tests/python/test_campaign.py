@@ -182,18 +182,19 @@ def test_cli_bad_spec_exit_code(tmp_path, capsys):
     assert "scenarios.f.magnitudes: must be a finite number" in err and err.count("\n") == 1
 
 
-# A real campaign, kept tiny: one fast crawl cycle (≈ 3.2 s simulated), a push towards the lifted
-# hind foot at mid-swing bisected over [600, 1800] N in 3 cases (HyQ survives 800 N for 0.1 s and
-# falls at 1600 N), two seeds; a floor-friction case at μ 0.1 (one seed: nothing random).
+# A real campaign, kept tiny (CI time): one fast crawl cycle (≈ 4.2 s simulated) with a push
+# towards the lifted hind foot at mid-swing (HyQ survives 800 N for 0.1 s and falls at 1600 N),
+# one scenario, one seed and the fewest cases that give a boundary: 600 N (survived) and
+# 1800 N (falls), two units side by side on the two workers, whose results must come back in the
+# units' order and make one seed's boundary. Bisection, several seeds and scenarios in the
+# reports: test_campaign_with_an_injected_runner.
 REAL = {
-    "campaign": {"name": "e2e", "robot": "hyq", "distance": 0.15, "seeds": 2,
+    "campaign": {"name": "e2e", "robot": "hyq", "distance": 0.15, "seeds": 1,
                  "gait": {"swing_duration": 0.25, "com_shift_duration": 0.25, "unload_duration": 0.05,
                           "load_duration": 0.05}},
     "scenarios": {
         "push": {"kind": "push", "foot": "lh_foot", "phase": 0.5, "direction": "towards_foot",
-                 "duration": 0.1, "jitter_time": 0.02, "jitter_angle": 10.0,
-                 "bisect": {"low": 600.0, "high": 1800.0, "tolerance": 600.0}},
-        "friction": {"kind": "friction", "magnitudes": [0.1]},
+                 "duration": 0.1, "jitter_time": 0.02, "jitter_angle": 10.0, "magnitudes": [600.0, 1800.0]},
     },
 }
 
@@ -209,13 +210,16 @@ def test_real_campaign_dask_and_process_pool_agree(tmp_path):
     assert [o.to_dict() for r in pool.scenarios for o in r.outcomes] == \
         [o.to_dict() for r in dask.scenarios for o in r.outcomes]
     assert (tmp_path / "pool" / "survival.json").read_text() == (tmp_path / "dask" / "survival.json").read_text()
-    push, friction = pool.scenarios
+    (push,) = pool.scenarios
     assert not pool.errors
-    assert push.n_cases == 2 * 3 and friction.n_cases == 1
-    for s in push.seeds:  # the push fired during the first swing of lh_foot, at ≈ mid-swing
-        assert s.boundary == 600.0 or s.boundary == 1200.0
-    for o in push.outcomes:
+    assert push.n_cases == 2 and [o.case.magnitude for o in push.outcomes] == [600.0, 1800.0]
+    assert [o.survived for o in push.outcomes] == [True, False]
+    ((seed, boundary, failed, censored),) = [(s.seed, s.boundary, s.failed, s.censored) for s in push.seeds]
+    assert (seed, boundary, failed, censored) == (0, 600.0, 1800.0, None)
+    assert json.loads((tmp_path / "dask" / "survival.json").read_text())["scenarios"][0]["cases"] == 2
+    for o in push.outcomes:  # the push fired during the first swing of lh_foot, at ≈ mid-swing
         (rec,) = o.records
         assert rec["triggered"] and 0.89 <= rec["start_time"] <= 0.95, rec
         assert rec["force"][1] > 0.9 * o.case.magnitude  # lh_foot is on the left: +y at heading 0
-    assert {o.case.magnitude for o in push.outcomes if not o.survived} >= {1800.0}
+    # the seed's jitter draw: the same at both magnitudes, each case a task of its own (a worker process)
+    assert push.outcomes[0].records[0]["start_time"] == push.outcomes[1].records[0]["start_time"]

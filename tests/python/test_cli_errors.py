@@ -1,12 +1,17 @@
 """The CLI never crashes and never lies: bad input is one ``wbid: error:`` line and exit code 2
 before anything is simulated; a run's exit code is its verdict (0 ok, 1 failed checks).
 
-Every CLI case runs in its own ``python -m wbid`` subprocess, so a crash fails the case (not the
-test run) and the exit code is the real one. Validation cases take ≈ 1 s each (imports only);
-the few simulating ones are short (0.2 s stands, a 4-step Solo12 walk).
+Every CLI case runs ``python -m wbid`` in its own process, so a crash fails the case (not the
+test run) and the exit code is the real one: forked (cli_fork_server.py) from one process that
+has imported wbid's CLI (and printed nothing doing so), each case leaving through the
+interpreter's own exit; a fresh interpreter per case cost ≈ 0.6 s each, ≈ 35 s in all. A few
+cases also run in a fresh ``python -m wbid`` and must give the same (test_fork_server_...).
+Validation cases take a few ms each; the few simulating ones are short (0.2 s stands, a 4-step
+Solo12 walk).
 """
 
 import importlib.util
+import json
 import os
 import pathlib
 import subprocess
@@ -19,16 +24,54 @@ pytest.importorskip("mujoco")
 pytest.importorskip("wbid._wbid")
 
 _SRC = pathlib.Path(importlib.util.find_spec("wbid").origin).resolve().parents[1]
+_FORK_SERVER = pathlib.Path(__file__).with_name("cli_fork_server.py")
+_server = None
 
 
-def run_cli(*args, timeout=600):
-    """``python -m wbid *args`` with this interpreter and environment (the folder holding the
-    imported wbid first on PYTHONPATH: works from the source tree and from an install)."""
+def _env():
+    """This interpreter's environment, the folder holding the imported wbid first on PYTHONPATH
+    (works from the source tree and from an install)."""
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(_SRC)] + [p for p in [env.get("PYTHONPATH")] if p])
     env.setdefault("MUJOCO_GL", "egl")
+    return env
+
+
+def run_cli_fresh(*args, timeout=600):
+    """``python -m wbid *args`` in a fresh interpreter."""
     return subprocess.run([sys.executable, "-m", "wbid", *map(str, args)], capture_output=True,
-                          text=True, env=env, timeout=timeout)
+                          text=True, env=_env(), timeout=timeout)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def fork_server():
+    """The fork server of this module's run_cli calls, stopped at the end."""
+    yield
+    global _server
+    if _server is not None:
+        _server.stdin.close()
+        _server.wait(timeout=60)
+        _server = None
+
+
+def run_cli(*args, timeout=600):
+    """``python -m wbid *args`` in a process of its own forked by cli_fork_server.py (started at
+    the first call); a ``subprocess.CompletedProcess`` as ``run_cli_fresh`` gives."""
+    global _server
+    if _server is None:
+        _server = subprocess.Popen([sys.executable, str(_FORK_SERVER)], stdin=subprocess.PIPE,
+                                   stdout=subprocess.PIPE, text=True, env=_env())
+        ready = _server.stdout.readline()
+        assert ready, f"the fork server did not start (return code {_server.wait()})"
+        assert json.loads(ready) == {"stdout": "", "stderr": ""}, f"importing wbid's CLI printed: {ready}"
+    argv = [str(a) for a in args]
+    _server.stdin.write(json.dumps({"args": argv, "timeout": timeout}) + "\n")
+    _server.stdin.flush()
+    answer = _server.stdout.readline()
+    assert answer, f"the fork server died (return code {_server.wait()})"
+    r = json.loads(answer)
+    return subprocess.CompletedProcess([sys.executable, "-m", "wbid", *argv], r["returncode"], r["stdout"],
+                                       r["stderr"])
 
 
 def assert_usage_error(r, *words):
@@ -111,6 +154,9 @@ BAD_OPTIONS = [
     (["reach", "--robot", "talos", "--hand", "nosuch"], "nosuch"),
     (["reach", "--target", "1", "nan", "0"], "--target"),
     (["reach", "--plot", "x.jpg"], "--plot"),
+    (["stand", "--robot", "ur5"], "nothing to balance"),  # an arm
+    (["reach", "--robot", "ur5", "--compare"], "--compare"),
+    (["reach", "--robot", "talos", "--space", "joint"], "--space joint"),
     ([], "command"),
 ]
 
@@ -182,6 +228,30 @@ def test_debug_shows_the_traceback():
 def test_help_exits_0():
     r = run_cli("walk", "--help")
     assert r.returncode == 0 and "--debug" in r.stdout and r.stderr == ""
+
+
+@pytest.mark.parametrize("argv", [["walk", "--help"], ["walk", "--distance", "-1"], ["stand", "--robot", "nosuch"],
+                                  ["walk", "--robot", "nosuch", "--debug"], ["--cmake-prefix-path"]])
+def test_fork_server_answers_as_a_fresh_interpreter(argv):
+    """The harness itself: a forked case gives a fresh ``python -m wbid``'s exit code and output
+    (the traceback of --debug aside, whose first and last lines only are compared)."""
+    forked, fresh = run_cli(*argv), run_cli_fresh(*argv)
+    assert (forked.returncode, forked.stdout) == (fresh.returncode, fresh.stdout)
+    if "--debug" in argv:
+        assert forked.stderr.splitlines()[0] == fresh.stderr.splitlines()[0] == "Traceback (most recent call last):"
+        assert forked.stderr.splitlines()[-1] == fresh.stderr.splitlines()[-1]
+    else:
+        assert forked.stderr == fresh.stderr
+
+
+def test_fork_server_reports_a_killed_case():
+    """A case killed by a signal (here its timeout's SIGALRM, as a segfault's SIGSEGV) is a
+    non-zero return code, and the next case runs."""
+    import signal
+
+    r = run_cli("stand", "--robot", "solo12", "--duration", "10", timeout=1)
+    assert r.returncode == -signal.SIGALRM, (r.returncode, r.stderr[-2000:])
+    assert run_cli("walk", "--help").returncode == 0
 
 
 # ------------------------------------------------------------------------------------------------

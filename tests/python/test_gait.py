@@ -191,10 +191,22 @@ def test_safe_com_target():
     inside = np.array([0.2, -0.1])
     np.testing.assert_allclose(safe_com_target(tri, inside, m), inside)
     rng = np.random.default_rng(0)
-    # brute force: grid of feasible points
+    # brute force: grid of feasible points, the margin measured here, independently of wbid.gait
+    # (distance to each edge line of the counter-clockwise triangle, vectorised: 15 s point by
+    # point through inside_with_margin; a sample of the grid checks that the two agree)
     gx, gy = np.meshgrid(np.linspace(-0.4, 0.4, 321), np.linspace(-0.4, 0.4, 321))
     grid = np.c_[gx.ravel(), gy.ravel()]
-    feasible = grid[[inside_with_margin(g, tri, m) for g in grid]]
+
+    def cross(u, w):  # z of the 2-D cross product
+        return u[..., 0] * w[..., 1] - u[..., 1] * w[..., 0]
+
+    ccw = tri if cross(tri[1] - tri[0], tri[2] - tri[0]) > 0 else tri[::-1]
+    dist = np.stack([cross(b - a, grid - a) / np.linalg.norm(b - a)
+                     for a, b in zip(ccw, np.roll(ccw, -1, axis=0))], axis=1)
+    feasible = grid[dist.min(axis=1) >= m - TOL]
+    assert len(feasible) > 1000
+    sample = slice(None, None, 53)
+    assert [inside_with_margin(g, tri, m) for g in grid[sample]] == list(dist[sample].min(axis=1) >= m - TOL)
     for pref in [np.zeros(2), np.array([-0.5, 0.5]), np.array([0.6, 0.0]), np.array([0.0, -0.6])] + list(
         rng.uniform(-0.6, 0.6, size=(6, 2))
     ):

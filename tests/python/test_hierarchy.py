@@ -11,10 +11,9 @@ from hierarchy_reference import reference_cascade
 from wbid import problems
 from wbid_helpers import HYQ_FEET, pin_model, random_hyq_state
 
-# Relative agreement of a level's optimal cost with the reference's. The reference (an
-# augmented-Lagrangian solver at eps 1e-12) is itself good to ≈ 1e-7 relative on these
-# degenerate problems: where the two differ, the cascade's cost is the lower at the top level.
-COST_TOL = 1e-6
+# Relative agreement of a level's optimal cost with the reference's (proxsuite at eps 1e-11,
+# each level polished on its active set: 8e-10 at worst on these 500 problems).
+COST_TOL = 1e-8
 
 
 def _level_costs(reports):
@@ -52,30 +51,67 @@ def _hard_violation(hard, x):
                (hard.l - hard.C @ x).max(initial=0))
 
 
-@pytest.mark.parametrize("solver, unsolved", [("auto", 0), ("eiquadprog", 5)])
-def test_cascade_matches_an_independent_one_on_random_problems(solver, unsolved):
-    """250 problems. A backend alone may fail on a level whose active rows are degenerate (the
-    levels above's bounds, tight at their optima): that level keeps the solution above (3 of
-    250 with eiquadprog, 11 with DAQP); "auto" (DAQP, then eiquadprog) solved every level."""
+@pytest.fixture(scope="module")
+def random_generic_problems():
+    """500 random problems (seed 1) and the reference cascade's level costs (None where the
+    reference did not converge), computed once for every backend below (the reference
+    dominates the time and does not depend on the backend)."""
     rng = np.random.default_rng(1)
+    out = []
+    for _ in range(500):
+        hard, levels = _random_generic(rng)
+        try:
+            _, costs = reference_cascade(hard, levels)
+        except RuntimeError:  # the reference did not converge (counted below)
+            costs = None
+        out.append((hard, levels, costs))
+    return out
+
+
+@pytest.mark.parametrize("solver, unsolved", [("auto", 0), ("eiquadprog", 5)])
+def test_cascade_matches_an_independent_one_on_random_problems(random_generic_problems, solver, unsolved):
+    """500 problems. A backend alone may fail on a level whose active rows are degenerate (the
+    levels above's bounds, tight at their optima): that level keeps the solution above (2 of
+    500 with eiquadprog, 21 with DAQP); "auto" (DAQP, then eiquadprog) solved every level."""
     cascade = wbid.HierarchySolver(solver)
     compared = failed = 0
-    for _ in range(250):
-        hard, levels = _random_generic(rng)
+    for hard, levels, costs in random_generic_problems:
         status, x, reports = cascade.solve(hard, levels)
         assert status == wbid.QpStatus.Solved
         assert _hard_violation(hard, x) < 1e-9
         if not all(r.solved for r in reports):
             failed += 1
             continue
-        try:
-            _, costs = reference_cascade(hard, levels)
-        except RuntimeError:  # the reference did not converge (counted below)
+        if costs is None:  # the reference did not converge (counted below)
             continue
         compared += 1
         np.testing.assert_allclose(_level_costs(reports), costs, rtol=COST_TOL, atol=1e-8)
     assert failed <= unsolved
-    assert compared >= 220
+    assert compared >= 450
+
+
+def test_a_tolerance_keeps_the_levels_above_within_it(random_generic_problems):
+    """tolerance τ: the final x keeps level 0's task values within τ (1 + |t|) of the exact
+    cascade's (unique) optimal ones, level 1 does at least as well as when level 0 is exact (it
+    has more room), and the hard constraints hold."""
+    tau = 1e-3
+    exact, loose = wbid.HierarchySolver("auto"), wbid.HierarchySolver("auto")
+    loose.tolerance = tau
+    checked = 0
+    for hard, levels, _ in random_generic_problems[:120]:
+        _, x0, r0 = exact.solve(hard, levels)
+        status, x, r = loose.solve(hard, levels)
+        assert status == wbid.QpStatus.Solved and _hard_violation(hard, x) < 1e-9
+        if len(levels) < 2 or not all(rep.solved for rep in r0 + r):
+            continue
+        checked += 1
+        E, t = levels[0].E, levels[0].E @ x0
+        assert np.all(np.abs(E @ x - t) <= tau * (1 + np.abs(t)) + 1e-9)
+        cost = _level_costs(r)
+        assert cost[1] <= _level_costs(r0)[1] * (1 + 1e-7) + 1e-8
+    assert checked > 50
+    with pytest.raises(ValueError, match="tolerance"):
+        exact.tolerance = -1.0
 
 
 def _hyq_hierarchy(rng, formulation):

@@ -146,8 +146,9 @@ def test_compliant_controller_tracks_a_mild_sway_like_the_rigid_one():
 
 
 def test_compliant_crawl_on_soft_ground():
-    """0.3 m crawl; the walk's load / unload ramps bound the force planned for t + T: the bound set
-    at each tick of a ramp is the planner's load T = 20 ms later."""
+    """0.15 m crawl (one gait cycle, every foot steps; CI time); the walk's load / unload ramps
+    bound the force planned for t + T: the bound set at each tick of a ramp is the planner's load
+    T = 20 ms later."""
     bounds = []  # (tick, foot index, bound set by set_reference / f_nominal)
 
     def record(tick, wc, sol):
@@ -155,10 +156,10 @@ def test_compliant_crawl_on_soft_ground():
             if f in wc._fmax_target:
                 bounds.append((tick, j, wc._fmax_target[f] / wc.f_nominal))
 
-    r = run_soft_walk(ContactModel("compliant", K, D), Terrain.soft(K, D), distance=0.3, callback=record)
+    r = run_soft_walk(ContactModel("compliant", K, D), Terrain.soft(K, D), distance=0.15, callback=record)
     s = r.summary
     assert not s["fell"] and s["qp_failures"] == 0
-    assert s["distance"] >= 0.28
+    assert s["distance"] >= 0.14
     assert s["com_err_3d_rms"] < 1e-3  # rigid controller: 0.28 mm
     assert s["foot_slip_max"] < 0.01  # foot site, includes the sphere's rolling (rigid: 6.8 mm)
     load = r.logs["load"]  # the planner's load factors, one row per tick

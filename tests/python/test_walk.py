@@ -8,6 +8,8 @@ base pose), not on the controller's own output:
 The walks take ~10–30 s each (1 kHz, ≈ 17 / 13 / 11 s simulated); the README's demo walks 2 m.
 """
 
+import importlib.util
+
 import numpy as np
 import pytest
 
@@ -57,17 +59,32 @@ def test_walk_hyq(hyq_walk):
     assert s["stance_contact_lost_ticks"] == 0
 
 
-def test_walk_solo12():
-    check_acceptance(run_walk("solo12", distance=0.15, progress=False), 0.15)  # 2+ gait cycles; CI time
+@pytest.fixture(scope="module")
+def solo12_walk(tmp_path_factory):
+    """Solo12's acceptance walk, also writing the plot and the video test_plot_and_video checks
+    (one walk for both: CI time; recording reads the simulation, it does not change it)."""
+    out = tmp_path_factory.mktemp("solo12_walk")
+    if importlib.util.find_spec("matplotlib") is None:
+        return run_walk("solo12", distance=0.15, progress=False), None
+    return run_walk("solo12", distance=0.15, progress=False, plot=out / "walk.png", video=out / "walk.mp4",
+                    video_options=dict(fps=10, width=320, height=240)), out
+
+
+def test_walk_solo12(solo12_walk):
+    check_acceptance(solo12_walk[0], 0.15)  # 2+ gait cycles; CI time
 
 
 def test_walk_go2():
     check_acceptance(run_walk("go2", distance=0.15, progress=False), 0.15)  # CI time
 
 
+# The full formulation and the CoM force task each walk once beside test_walk_hyq's reduced / auto
+# (DAQP first) / acceleration; ("full", "auto", "force") is dropped (CI time): it walked the same
+# crawl as reduced-daqp-force (base path within 1e-12 m, torques within 1e-7 N m), and full and
+# reduced agree with a CoMForceTask among the random problems of test_formulations.
 @pytest.mark.parametrize(
     "formulation, solver, com_level",
-    [("full", "eiquadprog", "acceleration"), ("reduced", "daqp", "force"), ("full", "auto", "force")],
+    [("full", "eiquadprog", "acceleration"), ("reduced", "daqp", "force")],
 )
 def test_walk_hyq_variants(formulation, solver, com_level):
     r = run_walk("hyq", distance=0.15, formulation=formulation, solver=solver, com_level=com_level,
@@ -127,11 +144,11 @@ def test_stand_balances_and_reports():
     assert s["foot_slip_max"] < 1e-3
 
 
-def test_plot_and_video(tmp_path):
-    pytest.importorskip("matplotlib")
-    r = run_walk("solo12", steps=4, progress=False, plot=tmp_path / "walk.png",
-                 video=tmp_path / "walk.mp4", video_options=dict(fps=10, width=320, height=240))
-    assert (tmp_path / "walk.png").stat().st_size > 10_000
+def test_plot_and_video(solo12_walk):
+    r, out = solo12_walk
+    if out is None:
+        pytest.skip("matplotlib is not installed")
+    assert (out / "walk.png").stat().st_size > 10_000
     assert r.video_path is not None and r.video_path.exists() and r.video_path.stat().st_size > 1000
     assert not r.summary["fell"]
 
