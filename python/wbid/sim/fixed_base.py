@@ -16,6 +16,16 @@ from .conversions import JointMap
 __all__ = ["FixedBaseJointMap"]
 
 
+def _scatter(name: str, values, index: np.ndarray, size: int, out=None) -> np.ndarray:
+    """out[index] = values (a zero vector of ``size`` when ``out`` is None), sizes checked."""
+    values = np.asarray(values, dtype=float)
+    if values.shape != (len(index),):
+        raise ValueError(f"{name} must have shape ({len(index)},), got {values.shape}")
+    out = np.zeros(size) if out is None else out
+    out[index] = values
+    return out
+
+
 @dataclasses.dataclass(frozen=True)
 class FixedBaseJointMap(JointMap):
     """A :class:`JointMap` without the free-flyer block: Pinocchio q = v = the joints."""
@@ -53,12 +63,7 @@ class FixedBaseJointMap(JointMap):
         return np.asarray(qpos, dtype=float)[self.qpos_index].copy()
 
     def q_to_qpos(self, q, qpos=None):
-        q = np.asarray(q, dtype=float)
-        if q.shape != (self.nq,):
-            raise ValueError(f"q must have shape ({self.nq},), got {q.shape}")
-        out = np.zeros(self.nq_mj) if qpos is None else qpos
-        out[self.qpos_index] = q
-        return out
+        return _scatter("q", q, self.qpos_index, self.nq_mj, qpos)
 
     def velocity_map(self, q):
         T = np.zeros((self.nv_mj, self.nv))
@@ -69,12 +74,7 @@ class FixedBaseJointMap(JointMap):
         return np.asarray(qvel, dtype=float)[self.qvel_index].copy()
 
     def v_to_qvel(self, v, q, qvel=None):
-        v = np.asarray(v, dtype=float)
-        if v.shape != (self.nv,):
-            raise ValueError(f"v must have shape ({self.nv},), got {v.shape}")
-        out = np.zeros(self.nv_mj) if qvel is None else qvel
-        out[self.qvel_index] = v
-        return out
+        return _scatter("v", v, self.qvel_index, self.nv_mj, qvel)
 
     def qacc_to_a(self, qacc, q, v):
         return np.asarray(qacc, dtype=float)[self.qvel_index].copy()
