@@ -17,6 +17,7 @@ import numpy as np
 
 from . import checks as _checks
 from .gait import quintic_profile
+from .reach import Reach
 from .robots import RobotConfig, load_config, reference_configuration
 from .walk_controller import joint_damping
 from .walk_results import ArmResult, _config_checks
@@ -72,9 +73,9 @@ def run_arm(config_name: RobotConfig | str = "ur5", duration: float = 2.0, space
     posture.set_reference_from_configuration(q0)
     ctrl.add_task(posture)
     ctrl.update(q0, np.zeros(robot.nv))
-    frame = hand or (config.hand_frames[0] if config.hand_frames else None)
     if space == "task":
-        if frame is None or not robot.has_frame(frame):
+        frame = Reach(frame=hand).frame_of(config)
+        if not robot.has_frame(frame):
             raise ValueError(f"hand frame {frame!r} is not a frame of {config.name}")
         fid = robot.frame_id(frame)
         task = wbid.FrameTask(robot, frame, name="hand", type=wbid.FrameTaskType.Position, kp=100.0, kd=20.0)
@@ -123,9 +124,7 @@ def run_arm(config_name: RobotConfig | str = "ur5", duration: float = 2.0, space
         "duration": n * dt,
         f"{key}_rms": float(np.sqrt(np.mean(err ** 2))),
         f"{key}_max": float(err.max()),
-        "tau_ratio_max": float(np.max(np.abs(logs["tau"]) / limit)),
-        "tau_saturated_fraction": _checks.saturated_fraction(logs["tau"], limit, checks.torque_saturation),
-        "torque_jump_max": float(np.abs(np.diff(logs["tau"], axis=0)).max()) if n > 1 else 0.0,
+        **_checks.torque_summary(logs["tau"], limit, checks.torque_saturation),
         "qp_failures": failures,
         "step_time_median_us": float(np.median(logs["step_time"])),
         "step_time_p99_us": float(np.percentile(logs["step_time"], 99)),

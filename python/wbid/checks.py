@@ -158,3 +158,18 @@ def describe_checks(checks: RunChecks, kind: str = "walk") -> str:
 def verdict_line(failures: list[str]) -> str:
     """``verdict: ok`` or ``verdict: FAILED (a; b)``."""
     return "verdict: ok" if not failures else f"verdict: FAILED ({'; '.join(failures)})"
+
+
+def torque_summary(tau, limit, ratio: float) -> dict:
+    """tau_ratio_max (largest |τ|/limit), tau_saturated_fraction (:func:`saturated_fraction`) and
+    torque_jump_max (largest tick-to-tick change of a joint torque, N m) of the torques ``tau``
+    (n, na) sent, n >= 1: the summary entries a stand, a reach and an arm run share."""
+    import numpy as np
+
+    tau = np.asarray(tau, dtype=float)
+    limit = np.asarray(limit, dtype=float)
+    return {
+        "tau_ratio_max": float(np.max(np.abs(tau) / limit)),
+        "tau_saturated_fraction": saturated_fraction(tau, limit, ratio),
+        "torque_jump_max": float(np.abs(np.diff(tau, axis=0)).max()) if len(tau) > 1 else 0.0,
+    }

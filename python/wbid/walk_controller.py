@@ -209,12 +209,13 @@ class WalkController:
         self.effort_limit = np.array(self.robot.effort_limit)
         names = list(self.robot.actuated_joint_names)
         self.damping = joint_damping(self.urdf_text, names) if damping_compensation else np.zeros(len(names))
-        self.friction = joint_friction(self.urdf_text, names) if friction_compensation else np.zeros(len(names))
+        friction = joint_friction(self.urdf_text, names)
+        self.friction = friction if friction_compensation else np.zeros(len(names))
         # A joint whose friction takes half its effort limit or more is self-locking (Talos's
         # grippers: 1 N m of friction, 1 N m of torque): the QP's model cannot move it, and
         # compensating its dissipation at the limit makes it run away (a gripper drifted to
         # its stop at 0.5 rad/s). It is left to its friction.
-        locked = joint_friction(self.urdf_text, names) >= 0.5 * self.effort_limit
+        locked = friction >= 0.5 * self.effort_limit
         self.damping[locked] = 0.0
         self.friction[locked] = 0.0
         self.friction_eps = float(friction_eps)
