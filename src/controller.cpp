@@ -40,6 +40,9 @@ Controller::Controller(const RobotModel& robot, const ControllerSettings& settin
     if (!std::isfinite(x) || x < 0)
       throw std::invalid_argument("wbid: relaxation weights and damping must be finite and >= 0 (got " +
                                   std::to_string(x) + ")");
+  if (!std::isfinite(settings.hierarchy_tolerance) || settings.hierarchy_tolerance < 0)
+    throw std::invalid_argument("wbid: hierarchy_tolerance must be finite and >= 0 (got " +
+                                std::to_string(settings.hierarchy_tolerance) + ")");
   force_regularization_->set_weighting(settings.force_weighting);
   torque_limits_->set_enabled(settings.torque_limits);
   constraints_ = {torque_limits_, joint_limits_};

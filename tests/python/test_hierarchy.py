@@ -112,6 +112,10 @@ def test_a_tolerance_keeps_the_levels_above_within_it(random_generic_problems):
     assert checked > 50
     with pytest.raises(ValueError, match="tolerance"):
         exact.tolerance = -1.0
+    settings = wbid.ControllerSettings()
+    settings.hierarchy_tolerance = float("nan")
+    with pytest.raises(ValueError, match="hierarchy_tolerance"):
+        wbid.Controller(wbid.load_robot("hyq"), settings)
 
 
 def _hyq_hierarchy(rng, formulation):
