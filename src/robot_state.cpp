@@ -12,9 +12,15 @@
 
 namespace wbid {
 
+// Pinocchio's wheels hold its algorithms compiled for Eigen::Ref arguments and 6 x n Jacobians
+// (PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION): passing exactly those types links to them instead of
+// instantiating the algorithms here (that made this file a minute or more of every build).
+using ConstRef = Eigen::Ref<const Eigen::VectorXd>;
+
 struct RobotState::Impl {
-  explicit Impl(const pinocchio::Model& model) : data(model) {}
+  explicit Impl(const pinocchio::Model& model) : data(model), J(6, model.nv) {}
   pinocchio::Data data;
+  pinocchio::Data::Matrix6x J;  // getFrameJacobian's output
 };
 
 RobotState::RobotState(const RobotModel& robot)
@@ -49,10 +55,10 @@ void RobotState::update(RefConstVector q, RefConstVector v) {
   auto& data = impl_->data;
   // crba in WORLD convention also gives the joint Jacobians data.J and the centroidal momentum
   // matrix data.Ag, whose linear rows are m J_com.
-  pinocchio::crba(model, data, q_, pinocchio::Convention::WORLD);
+  pinocchio::crba(model, data, ConstRef(q_), pinocchio::Convention::WORLD);
   data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
   Jcom_ = data.Ag.topRows<3>() / robot_.mass();
-  h_ = pinocchio::nonLinearEffects(model, data, q_, v_);
+  h_ = pinocchio::nonLinearEffects(model, data, ConstRef(q_), ConstRef(v_));
   // nle's forward pass left the joint velocities and a_gf, the accelerations at q̈ = 0 plus the
   // uniform field −g (a_gf[0]) seen from each joint: removing the latter gives the drifts J̇ q̇
   // without a separate kinematics pass (crba gave the placements oMi).
@@ -113,9 +119,11 @@ void RobotState::frame_jacobian(int frame, Axes axes, Eigen::Ref<MatrixXd> J) co
   robot_.check_frame(frame);
   if (J.rows() != 6 || J.cols() != robot_.nv())
     throw std::invalid_argument("wbid: frame_jacobian needs a 6 x nv matrix");
-  J.setZero();  // getFrameJacobian fills the columns of the frame's support only
+  auto& Jf = impl_->J;
+  Jf.setZero();  // getFrameJacobian fills the columns of the frame's support only
   pinocchio::getFrameJacobian(robot_.pinocchio_model(), impl_->data,
-                              static_cast<pinocchio::FrameIndex>(frame), to_pinocchio(axes), J);
+                              static_cast<pinocchio::FrameIndex>(frame), to_pinocchio(axes), Jf);
+  J = Jf;
 }
 
 Vector6d RobotState::frame_velocity(int frame, Axes axes) const {

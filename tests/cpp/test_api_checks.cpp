@@ -27,7 +27,6 @@ std::string message_of(F&& f) {
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-const char* kFeet[] = {"lf_foot", "lh_foot", "rf_foot", "rh_foot"};
 }  // namespace
 
 TEST(ApiChecks, FrameIndicesAreChecked) {
@@ -177,7 +176,7 @@ TEST(ApiChecks, TasksWithoutReferenceHoldTheFirstState) {
   controller.add_task(com);
   auto posture = std::make_shared<PostureTask>(robot, "posture", 1e-2);
   controller.add_task(posture);
-  for (const char* foot : kFeet) controller.add_contact(std::make_shared<PointContact>(robot, foot));
+  for (const char* foot : kHyqFeet) controller.add_contact(std::make_shared<PointContact>(robot, foot));
   const VectorXd q = robot.reference_configuration("standing");
   const Solution& sol = controller.step(q, VectorXd::Zero(robot.nv()));
   ASSERT_TRUE(sol.ok()) << sol.message;
@@ -228,7 +227,7 @@ TEST(ApiChecks, SolutionOutlivesAFormulationChange) {
   // A Solution reference from step stays readable after the workspaces are replaced.
   const RobotModel robot = hyq();
   Controller controller(robot);
-  for (const char* foot : kFeet) controller.add_contact(std::make_shared<PointContact>(robot, foot));
+  for (const char* foot : kHyqFeet) controller.add_contact(std::make_shared<PointContact>(robot, foot));
   const VectorXd q = robot.reference_configuration("standing");
   const Solution& sol = controller.step(q, VectorXd::Zero(robot.nv()));
   ASSERT_TRUE(sol.ok());
@@ -253,7 +252,7 @@ TEST(ApiChecks, BadlyScaledProblemsFailCleanly) {
     com->set_kp(1e200);
     com->set_reference(Vector3d(1.0, 0.0, 0.6));
     controller.add_task(com);
-    for (const char* foot : kFeet) controller.add_contact(std::make_shared<PointContact>(robot, foot));
+    for (const char* foot : kHyqFeet) controller.add_contact(std::make_shared<PointContact>(robot, foot));
     const Solution& sol = controller.step(robot.reference_configuration("standing"), VectorXd::Zero(robot.nv()));
     EXPECT_EQ(sol.status, SolveStatus::NumericalError) << solver;
     EXPECT_TRUE(contains(sol.message, "badly scaled")) << sol.message;

@@ -11,7 +11,6 @@ using namespace wbid;
 using namespace wbid::test;
 
 namespace {
-const char* kFeet[] = {"lf_foot", "lh_foot", "rf_foot", "rh_foot"};
 
 struct Setup {
   Controller controller;
@@ -41,7 +40,7 @@ std::unique_ptr<Setup> make(const RobotModel& robot, FormulationType type, const
   s->controller.add_task(s->posture);
   s->controller.add_task(s->trunk);
   s->controller.add_task(std::make_shared<TorqueTask>(robot.na(), "torque", 1e-5));
-  for (int i = 0; i < n_contacts; ++i) s->controller.add_contact(std::make_shared<PointContact>(robot, kFeet[i]));
+  for (int i = 0; i < n_contacts; ++i) s->controller.add_contact(std::make_shared<PointContact>(robot, kHyqFeet[i]));
   return s;
 }
 }  // namespace
@@ -115,7 +114,7 @@ TEST(Formulations, InfeasibleQpReturnsStatusAndZeros) {
     s->posture->set_reference_from_configuration(q);
     ASSERT_TRUE(s->controller.step(q, VectorXd::Zero(robot.nv())).ok());
     // 100 kN per foot cannot be produced with |τ| <= 150 N m.
-    for (const char* foot : kFeet) s->controller.contact(foot)->set_normal_force_bounds(1e5, kInfinity);
+    for (const char* foot : kHyqFeet) s->controller.contact(foot)->set_normal_force_bounds(1e5, kInfinity);
     const Solution& bad = s->controller.step(q, VectorXd::Zero(robot.nv()));
     EXPECT_EQ(bad.status, SolveStatus::Infeasible) << bad.message;
     EXPECT_FALSE(bad.message.empty());
@@ -131,7 +130,7 @@ TEST(Formulations, InfeasibleQpIsRelaxedWithinTheTorqueLimits) {
   for (const char* solver : {"eiquadprog", "daqp", "auto"}) {
     auto s = make(robot, FormulationType::Reduced, solver, 4);
     const VectorXd q = robot.reference_configuration("standing");
-    for (const char* foot : kFeet) s->controller.contact(foot)->set_normal_force_bounds(1e5, kInfinity);
+    for (const char* foot : kHyqFeet) s->controller.contact(foot)->set_normal_force_bounds(1e5, kInfinity);
     const Solution& sol = s->controller.step(q, VectorXd::Zero(robot.nv()));
     ASSERT_EQ(sol.status, SolveStatus::Relaxed) << sol.message;
     EXPECT_TRUE(sol.has_command());

@@ -8,6 +8,9 @@ namespace wbid::test {
 
 inline const std::string kRobots = WBID_ROBOTS_DIR;
 
+/// HyQ's foot frames.
+inline const char* const kHyqFeet[] = {"lf_foot", "lh_foot", "rf_foot", "rh_foot"};
+
 /// HyQ with its SRDF's reference configurations ("standing").
 inline RobotModel hyq() {
   RobotModel robot = RobotModel::from_urdf(kRobots + "/hyq_description/robots/hyq_no_sensors.urdf");
