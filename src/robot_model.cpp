@@ -125,7 +125,7 @@ RobotModel::RobotModel(std::shared_ptr<pinocchio::Model> model) : model_(std::mo
     if (!std::isfinite(mj) || mj < 0)
       throw std::invalid_argument("wbid: the model's body of joint '" + m.names[j] + "' has mass " +
                                   std::to_string(mj) + " (must be finite and >= 0)");
-    mass_ += mj;
+    if (j > 0) mass_ += mj;  // a fixed base's root link (joint 0, the world) does not move
   }
   // A model without mass has a singular inertia matrix: no dynamics to invert.
   if (!(mass_ > 0)) throw std::invalid_argument("wbid: the model has no mass (every <inertial> is zero or missing)");
@@ -244,6 +244,14 @@ Eigen::VectorXi RobotModel::support_velocity_indices(int frame) const {
 
 VectorXd RobotModel::neutral_configuration() const {
   return pinocchio::neutral(*model_);
+}
+
+VectorXd RobotModel::integrate(RefConstVector q, RefConstVector v) const {
+  check_configuration(q);
+  check_velocity(v);
+  VectorXd out(nq_);
+  pinocchio::integrate(*model_, q, v, out);
+  return out;
 }
 
 namespace {

@@ -7,6 +7,7 @@ find_package(nanobind CONFIG REQUIRED)
 nanobind_add_module(_wbid NB_STATIC
   module.cpp
   robot_bindings.cpp
+  rows_bindings.cpp
   task_bindings.cpp
   contact_bindings.cpp
   controller_bindings.cpp)
@@ -20,3 +21,9 @@ endif()
 set_target_properties(_wbid PROPERTIES INSTALL_RPATH "${WBID_RPATH}" BUILD_RPATH "$<TARGET_FILE_DIR:wbid>;${WBID_CMEEL_LIB_DIRS}")
 set_target_properties(wbid PROPERTIES INSTALL_RPATH "${WBID_RPATH}")
 install(TARGETS _wbid LIBRARY DESTINATION wbid)
+
+# Type stubs for editors and type checkers: wbid/_wbid.pyi beside the module (py.typed is in the
+# package's sources).
+nanobind_add_stub(_wbid_stub MODULE _wbid OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/_wbid.pyi"
+  PYTHON_PATH $<TARGET_FILE_DIR:_wbid> DEPENDS _wbid)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_wbid.pyi" DESTINATION wbid)

@@ -15,6 +15,7 @@ using namespace nb::literals;
 
 namespace wbid::python {
 void bind_robot(nb::module_& m);
+void bind_rows(nb::module_& m);
 void bind_tasks(nb::module_& m);
 void bind_contacts(nb::module_& m);
 void bind_controller(nb::module_& m);

@@ -56,6 +56,8 @@ class RobotModel {
   /// Offset of the actuated velocities in v: 6 for a free-flyer, 0 for a fixed base.
   int base_dofs() const { return nv_ - na_; }
   bool floating_base() const { return nv_ != na_; }
+  /// Mass of the moving bodies (kg): a fixed base's root link, attached to the world, is not
+  /// counted (Pinocchio's CoM and centroidal quantities leave it out too).
   double mass() const { return mass_; }
   Vector3d gravity() const { return gravity_; }
 
@@ -84,6 +86,9 @@ class RobotModel {
   Eigen::VectorXi support_velocity_indices(int frame) const;
 
   VectorXd neutral_configuration() const;
+  /// q ⊕ v: the configuration reached from q along the velocity v for one unit of time
+  /// (Pinocchio's integrate: the base moves along the twist v expressed in its LOCAL frame).
+  VectorXd integrate(RefConstVector q, RefConstVector v) const;
   /// Throws std::invalid_argument for a wrong size or non-finite entries (and a zero quaternion).
   void check_configuration(RefConstVector q) const;
   void check_velocity(RefConstVector v) const;

@@ -24,6 +24,7 @@ from ._wbid import (  # noqa: F401
     CompliantContact,
     ConeApproximation,
     Contact,
+    ContactSet,
     ContactForceTask,
     Constraint,
     Controller,
@@ -41,6 +42,7 @@ from ._wbid import (  # noqa: F401
     JointLimitSettings,
     JointRangeTask,
     LevelReport,
+    LinearRows,
     MomentumTask,
     PointContact,
     PostureTask,
@@ -64,5 +66,6 @@ from ._wbid import (  # noqa: F401
     make_solver,
 )
 from .loading import load_robot  # noqa: F401
+from .python_task import PythonConstraint, PythonTask  # noqa: F401
 
 __version__ = "0.1.0"

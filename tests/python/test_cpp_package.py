@@ -1,4 +1,6 @@
-"""C++ users: the installed package provides find_package(wbid); the example builds and runs."""
+"""C++ users: the installed package provides find_package(wbid); the examples build and run, and
+the C++ twins of examples/arm_reach.py and quadruped_stand.py print what Pinocchio confirms (the
+checks of test_examples.py)."""
 
 import pathlib
 import shutil
@@ -7,23 +9,43 @@ import sys
 
 import pytest
 
+from test_examples import check_arm, check_quadruped, parse
 from wbid.loading import robots_dir
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-@pytest.mark.skipif(shutil.which("cmake") is None, reason="needs cmake")
-def test_cpp_example_builds_with_find_package(tmp_path):
+@pytest.fixture(scope="module")
+def build(tmp_path_factory):
+    """examples/cpp configured against the installed package and built once (-j2)."""
+    if shutil.which("cmake") is None:
+        pytest.skip("needs cmake")
     prefix = subprocess.run([sys.executable, "-m", "wbid", "--cmake-prefix-path"], check=True,
                             capture_output=True, text=True).stdout.strip()
-    build = tmp_path / "build"
+    build = tmp_path_factory.mktemp("cpp_examples") / "build"
     subprocess.run(["cmake", "-S", str(ROOT / "examples" / "cpp"), "-B", str(build),
                     "-DCMAKE_BUILD_TYPE=Release", f"-DCMAKE_PREFIX_PATH={prefix}"],
                    check=True, capture_output=True)
     subprocess.run(["cmake", "--build", str(build), "-j2"], check=True, capture_output=True)
-    out = subprocess.run([str(build / "stand_hyq"), str(robots_dir())], check=True,
-                         capture_output=True, text=True).stdout
+    return build
+
+
+def _run(build, name, *args):
+    return subprocess.run([str(build / name), str(robots_dir()), *args], check=True,
+                          capture_output=True, text=True, timeout=60).stdout
+
+
+def test_cpp_example_builds_with_find_package(build):
+    out = _run(build, "stand_hyq")
     assert "tau = " in out
     total = float(out.split("sum Fz = ")[1].split()[0])
     weight = float(out.split("m g = ")[1].split()[0])
     assert abs(total - weight) < 1e-3 * weight
+
+
+def test_cpp_arm_reach(build):
+    check_arm(parse(_run(build, "arm_reach", "--quick")))
+
+
+def test_cpp_quadruped_shift(build):
+    check_quadruped(parse(_run(build, "quadruped_shift", "--quick")))

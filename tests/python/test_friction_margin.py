@@ -1,17 +1,16 @@
 """The friction margin (FrictionMarginTask) against a brute-force reference, and the force
 regularisation's dimensionless scale against its closed form.
 
-Reference: for the net contact wrench of wbid's solution, the smallest largest tangential-to-normal
-ratio any force distribution reaches (bisection over ρ on linear feasibility problems, scipy's
-HiGHS: |f_x|, |f_y| <= ρ f_n per foot — the 4-sided pyramid, the measure used here for both).
+Reference (friction_reference): for the net contact wrench of wbid's solution, the smallest
+largest tangential-to-normal ratio any force distribution reaches (|f_x|, |f_y| <= ρ f_n per foot
+— the 4-sided pyramid, the measure used here for both).
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
-
+from friction_reference import min_friction, net_wrench_rows
 from wbid import problems
 from wbid.problems import HYQ_FEET
 
@@ -20,43 +19,6 @@ def ratio(f: np.ndarray) -> float:
     """Largest max(|f_x|, |f_y|) / f_n over the feet (world z normal)."""
     f = f.reshape(-1, 3)
     return float(np.max(np.maximum(np.abs(f[:, 0]), np.abs(f[:, 1])) / np.maximum(f[:, 2], 1e-9)))
-
-
-def net_wrench_rows(points: np.ndarray) -> np.ndarray:
-    """6 x 3n map from the stacked point forces to their net force and moment about the origin."""
-    A = np.zeros((6, 3 * len(points)))
-    for i, p in enumerate(points):
-        A[:3, 3 * i:3 * i + 3] = np.eye(3)
-        A[3:, 3 * i:3 * i + 3] = np.array([[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]])
-    return A
-
-
-def min_ratio(points: np.ndarray, wrench: np.ndarray, fmax: np.ndarray) -> float:
-    """Smallest ρ for which forces with this net wrench, 0 <= f_n <= fmax and the pyramid of
-    slope ρ exist (bisection on LP feasibility)."""
-    n = len(points)
-    A_eq = net_wrench_rows(points)
-
-    def feasible(rho):
-        rows = []
-        for i in range(n):
-            for axis in (0, 1):
-                for sign in (1, -1):
-                    r = np.zeros(3 * n)
-                    r[3 * i + axis] = sign
-                    r[3 * i + 2] = -rho
-                    rows.append(r)
-        bounds = [b for i in range(n) for b in ((None, None), (None, None), (0.0, fmax[i]))]
-        res = linprog(np.zeros(3 * n), A_ub=np.array(rows), b_ub=np.zeros(len(rows)), A_eq=A_eq,
-                      b_eq=wrench, bounds=bounds, method="highs")
-        return res.status == 0
-
-    lo, hi = 0.0, 2.0
-    assert feasible(hi)
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if feasible(mid) else (mid, hi)
-    return hi
 
 
 def unloading_case(margin: float, formulation="reduced", steps=5):
@@ -78,7 +40,7 @@ def unloading_case(margin: float, formulation="reduced", steps=5):
 def test_margin_uses_at_most_1_5_times_the_friction_the_motion_needs():
     ctrl, f, feet, fmax = unloading_case(margin=1.0)
     wrench = net_wrench_rows(feet) @ f
-    need = min_ratio(feet, wrench, fmax)
+    need = min_friction(feet, wrench, fmax)
     assert need > 0.05  # the motion does need friction
     assert ratio(f) <= 1.5 * need, (ratio(f), need)
     # Without the margin the light foot spends much more of its cone (the test can fail).

@@ -92,6 +92,27 @@ def test_walk_hyq_variants(formulation, solver, com_level):
     check_acceptance(r, 0.15)
 
 
+def test_walk_uses_at_most_1_5_times_the_friction_its_motion_needs(hyq_walk):
+    """At the ticks where the controller's forces spend the most friction (|f_t| / f_n of the
+    loaded stance feet), they spend at most 1.5x the least any distribution of the same net
+    contact wrench over the same stance feet needs (friction_reference: a 16-facet pyramid
+    around the cone, so the reference is a lower bound and the check conservative). Measured on
+    this 0.3 m crawl: 0.272 against 0.244 (1.12x)."""
+    from friction_reference import min_friction, net_wrench_rows
+
+    L = hyq_walk.logs
+    weight = L["forces"][0, :, 2].sum()
+    f, on = L["ctrl_forces"], L["stance"]
+    loaded = on & (f[..., 2] >= 0.05 * weight)
+    used = np.where(loaded, np.hypot(f[..., 0], f[..., 1]) / np.maximum(f[..., 2], 1e-9), 0).max(axis=1)
+    assert used.max() == pytest.approx(hyq_walk.summary["friction_used_max"])
+    for k in np.argsort(-used)[:10]:
+        points, forces = L["feet"][k][on[k]], f[k][on[k]]
+        need = min_friction(points, net_wrench_rows(points) @ forces.ravel(), facets=16, iterations=20)
+        assert need > 0.1  # these ticks' motion needs friction: the bound can fail
+        assert used[k] <= 1.5 * need, (L["t"][k], used[k], need)
+
+
 def test_walk_unloads_before_lift_off(hyq_walk):
     """The load ramp drives the stepping foot's force to ~0 before its contact is removed, so the
     torques do not jump at lift-off."""

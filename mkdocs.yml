@@ -1,0 +1,38 @@
+# The documentation site: the guides in docs/ and the API reference generated from the
+# docstrings (mkdocstrings). Build: .venv/bin/mkdocs build --strict (tests/python/test_docs.py).
+site_name: wbid
+site_description: Whole-body inverse dynamics for legged robots
+docs_dir: docs
+site_dir: site
+strict: true
+nav:
+  - Home: index.md
+  - Guides:
+      - Robot configs: robot_configs.md
+      - Strict priorities: hierarchy.md
+      - Humanoids and arms: humanoids.md
+      - Robust locomotion: robustness.md
+      - State estimation: estimation.md
+      - Fault campaigns: campaign.md
+      - Soft terrain: soft_terrain.md
+  - API reference:
+      - Robot and state: api/robot.md
+      - Controller: api/controller.md
+      - Tasks: api/tasks.md
+      - Contacts and constraints: api/contacts.md
+      - QP solvers and the hierarchy: api/solvers.md
+      - Tasks written in Python: api/extending.md
+plugins:
+  - mkdocstrings:
+      handlers:
+        python:
+          options:
+            show_root_heading: true
+            show_source: false
+            members_order: source
+            docstring_style: google
+            show_signature_annotations: true
+            separate_signature: true
+validation:
+  links:
+    not_found: warn
