@@ -7,6 +7,18 @@ site_dir: site
 strict: true
 nav:
   - Home: index.md
+  - Tutorial:
+      - tutorial/index.md
+      - 1. Joint-space inverse dynamics: tutorial/01_joint_space.md
+      - 2. Task-space inverse dynamics: tutorial/02_task_space.md
+      - 3. Feasibility constraints: tutorial/03_limits.md
+      - 4. The floating base: tutorial/04_floating_base.md
+      - 5. Contacts: tutorial/05_contacts.md
+      - 6. Force and acceleration tasks: tutorial/06_force_vs_acceleration.md
+      - 7. The reduced problem: tutorial/07_reduced.md
+      - 8. Soft ground: tutorial/08_soft_ground.md
+      - 9. The HyQ crawl: tutorial/09_crawl.md
+      - 10. A lab: tutorial/10_lab.md
   - Guides:
       - Robot configs: robot_configs.md
       - Strict priorities: hierarchy.md
