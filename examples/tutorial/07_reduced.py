@@ -25,7 +25,6 @@ import os
 
 import numpy as np
 
-import wbid
 from wbid import problems
 
 DT = 1e-3  # s, the control period

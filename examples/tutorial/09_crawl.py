@@ -88,15 +88,13 @@ def walk(distance, priorities, force_regularization):
 def measure(result):
     """What the summary does not say, from the simulator's logs: the CoM's and the CoP's
     margins in the support polygon, the CoP's distance to the CoM and to the linear inverted
-    pendulum's prediction, the CoM's mean height error, the swing error at one state."""
+    pendulum's prediction, the CoM's mean height error."""
     L = result.logs
     dt = float(L["t"][1] - L["t"][0])
-    # run_walk logs MuJoCo's feet, contacts and contact forces as mj_step leaves them: computed
-    # at the state it integrated from, one tick (1 ms) behind the CoM, the base and the
-    # references of the same row (rows 0 and 1 both hold the initial state's). Row k + 1 has
-    # the feet of row k's state: shifted here, every figure below compares one state.
-    com, swing_ref, swing_foot = L["com"][:-1], L["swing_ref"][:-1], L["swing_foot"][:-1]
-    feet, contact, forces = L["feet"][1:], L["contact"][1:], L["forces"][1:]
+    # Every channel of a row describes one state (run_walk reads MuJoCo's feet and contacts
+    # after mj_step, which computes them at the state it integrates from).
+    com, swing_ref, swing_foot = L["com"], L["swing_ref"], L["swing_foot"]
+    feet, contact, forces = L["feet"], L["contact"], L["forces"]
     # The polygon of the feet MuJoCo has in contact at that state (not the planned one).
     com_margin = support_margins(com[:, :2], feet, contact)
     # Centre of pressure on the flat floor: the feet's positions weighted by their normal forces.
@@ -111,11 +109,10 @@ def measure(result):
     swing_err = np.full(len(com), np.nan)                        # NaN: no foot swings
     k = np.flatnonzero(swing_foot >= 0)
     swing_err[k] = np.linalg.norm(feet[k, swing_foot[k]] - swing_ref[k], axis=1)  # (NaN: no task yet)
-    return dict(t=L["t"][:-1], com_margin=com_margin, cop=cop, cop_margin=cop_margin, swing_err=swing_err,
+    return dict(t=L["t"], com_margin=com_margin, cop=cop, cop_margin=cop_margin, swing_err=swing_err,
                 cop_offset=np.linalg.norm(cop - com[:, :2], axis=1),
                 cop_lip_err=np.linalg.norm(cop[1:-1] - lip, axis=1),
-                com_err_z=L["com"][:, 2] - L["com_ref"][:, 2],
-                swing_err_same_state=np.nanmax(swing_err))
+                com_err_z=L["com"][:, 2] - L["com_ref"][:, 2])
 
 
 def report(prefix, result, m, levels):
@@ -127,7 +124,6 @@ def report(prefix, result, m, levels):
     show(f"{prefix}_com_err_3d_rms", s["com_err_3d_rms"], "m")
     show(f"{prefix}_com_err_z_mean", m["com_err_z"].mean(), "m, the CoM's mean height error (sag < 0)")
     show(f"{prefix}_swing_err_max", s["swing_err_max"], "m, |swing foot site - swing task reference|")
-    show(f"{prefix}_swing_err_max_same_state", m["swing_err_same_state"], "m, the same, the foot 1 ms later")
     show(f"{prefix}_foot_slip_max", s["foot_slip_max"], "m, a stance foot site's drift (rolling included)")
     show(f"{prefix}_contact_slip_max", s["contact_slip_max"], "m, the same with the rolling removed")
     show(f"{prefix}_com_margin_min", m["com_margin"].min(), "m, CoM to the support polygon's edges")

@@ -123,18 +123,20 @@ def run_stand(
     for i in range(n):
         q, v = sim.state()
         tau, sol = wc.step(q, v)
-        contacts = sim.foot_contacts()
         cf = wc.ctrl.contact_forces() if sol.ok else {}
         logs["t"].append(i * sim.timestep)
         logs["com"].append(np.array(wc.ctrl.state.com))
         logs["tau"].append(tau)
-        logs["forces"].append(np.array([contacts[f][1] for f in feet]))
         logs["ctrl_forces"].append(np.array([cf.get(f, np.zeros(3))[:3] for f in feet]))  # a sole's: its wrench
         logs["base_height"].append(float(q[2]))
         logs["step_time"].append(float(sol.timings.total))
-        logs["feet"].append(np.array([sim.foot_positions()[f] for f in feet]))
         logs["hand_err"].append(hand.error() if hand is not None else np.nan)
         sim.step(tau)
+        # mj_step computed the feet and the contact forces (under tau) of this tick's state
+        # before integrating: read now, not before the step (the last tick's).
+        contacts, positions = sim.foot_contacts(), sim.foot_positions()
+        logs["forces"].append(np.array([contacts[f][1] for f in feet]))
+        logs["feet"].append(np.array([positions[f] for f in feet]))
         if bar is not None:
             bar.update(1)
         reason = fall_reason(sim, nominal_height, i * sim.timestep)

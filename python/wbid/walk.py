@@ -24,7 +24,7 @@ from .robots import ControllerGains, RobotConfig, load_config, reference_configu
 from .stand import _make_sim, fall_reason, run_stand, settled_configuration
 from .walk_controller import GRAVITY, WalkController, joint_damping
 from .walk_log import WalkLog, log_every, walk_log_shapes
-from .walk_loop import CommandPath, com_offset_profile, progress_bar, tick_row
+from .walk_loop import CommandPath, com_offset_profile, plant_row, progress_bar, tick_row
 from .walk_metrics import WalkMetrics
 from .walk_results import StandResult, WalkResult, _config_checks, _walk_summary, format_summary
 
@@ -281,8 +281,9 @@ def run_walk(
             tp = t  # plan time
             q, v = sim.state() if source is None else source.state()
             ref = planner.reference(tp)
-            contacts = sim.foot_contacts()  # the plant's truth: logs and metrics
-            touching = ({f: c[0] for f, c in contacts.items()} if source is None else source.contacts)
+            # the last step's contacts and feet (the touchdown detector's 1 ms-old view)
+            touching = ({f: c[0] for f, c in sim.foot_contacts().items()} if source is None
+                        else source.contacts)
             feet_pos = sim.foot_positions()
 
             # early touchdown (the sim's contact, or the estimated one) in the second half of the swing
@@ -307,14 +308,12 @@ def run_walk(
             tau = path.send(command)
             q_true = q if source is None else sim.state()[0]  # metrics: the plant's truth
             cref = ref.com_pos if dz == 0.0 else ref.com_pos + com_offset(tp)[0]
-            row = tick_row(sim, wc, ref, q_true, cref, contacts, feet_pos, tau, sol)
+            row = tick_row(wc, ref, q_true, cref, tau, sol)
 
             for d in disturbances:
                 d.apply(sim, tp, ref)
             sim.step(tau)
-            # MuJoCo's own CoM of the robot at the state the controller used: mj_step computes the
-            # kinematics (subtree_com) before integrating.
-            row["com"] = np.array(sim.data.subtree_com[sim.base_body])
+            row.update(plant_row(sim, wc.feet))  # the plant at the state the controller used
             metrics.update(**{k: row[k] for k in _METRIC_INPUTS})
             if log.due(tick):
                 log.record(**row, base_height=row["base_pos"][2], com_vel=np.array(wc.ctrl.state.com_velocity),

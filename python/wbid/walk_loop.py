@@ -32,10 +32,10 @@ class CommandPath:
         return self._pending.popleft() if len(self._pending) > self.delay else self._pending[0]
 
 
-def tick_row(sim, wc, ref, q_true, com_ref, contacts, feet_pos, tau, sol) -> dict:
-    """What one tick records (:class:`wbid.walk_metrics.WalkMetrics` inputs and log channels):
-    the plant's truth (``q_true``, MuJoCo's feet and contact forces) and the controller's
-    references, forces and torques. ``com`` (MuJoCo's CoM) is added after ``sim.step``."""
+def tick_row(wc, ref, q_true, com_ref, tau, sol) -> dict:
+    """What one tick records of the controller (:class:`wbid.walk_metrics.WalkMetrics` inputs and
+    log channels): the plant's base (``q_true``), the references, the controller's forces and
+    torques. The plant's CoM, feet and contacts come after ``sim.step`` (:func:`plant_row`)."""
     feet = wc.feet
     swinging = ref.swing_foot is not None and wc.in_swing(ref.swing_foot)
     cf = wc.ctrl.contact_forces() if sol.has_command else {}
@@ -43,18 +43,29 @@ def tick_row(sim, wc, ref, q_true, com_ref, contacts, feet_pos, tau, sol) -> dic
 
     return dict(
         t=ref.t, com_ref=np.array(com_ref), base_pos=q_true[:3].copy(), base_rpy=base_rpy(q_true),
-        feet=np.array([feet_pos[f] for f in feet]),
-        foot_omega=sim.foot_angular_velocities(),
         # the swing task's reference (planner + lift-off offset)
         swing_ref=(np.array(wc.swing_tasks[ref.swing_foot].position_reference) if swinging
                    else np.full(3, np.nan)),
         swing_foot=feet.index(ref.swing_foot) if ref.swing_foot is not None else -1,
         stance=np.array([f in ref.stance for f in feet]),
         load=np.array([ref.load[f] for f in feet]),
-        contact=np.array([contacts[f][0] for f in feet]),
-        forces=np.array([contacts[f][1] for f in feet]),
         ctrl_forces=np.array([cf.get(f, np.zeros(3)) for f in feet]),
         tau=tau, qp_ok=bool(sol.ok), step_time=float(sol.timings.total),
+    )
+
+
+def plant_row(sim, feet) -> dict:
+    """MuJoCo's CoM, feet, foot angular velocities and contacts of the state the controller used
+    this tick, read after ``sim.step``: mj_step computes them (and the contact forces under this
+    tick's torques) before it integrates, so before the step they are still the last tick's."""
+    contacts = sim.foot_contacts()
+    positions = sim.foot_positions()
+    return dict(
+        com=np.array(sim.data.subtree_com[sim.base_body]),
+        feet=np.array([positions[f] for f in feet]),
+        foot_omega=sim.foot_angular_velocities(),
+        contact=np.array([contacts[f][0] for f in feet]),
+        forces=np.array([contacts[f][1] for f in feet]),
     )
 
 

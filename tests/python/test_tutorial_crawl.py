@@ -67,16 +67,6 @@ def hull_margins(points, feet, contact):
     return margins
 
 
-def one_state(L):
-    """The logs with feet, contacts and forces moved up one row: run_walk records them as
-    mj_step leaves MuJoCo's data, computed at the state it integrated from, one tick behind the
-    CoM and the references of the same row. Row k then holds one state's CoM, references, feet
-    and forces (the last row is dropped)."""
-    out = {k: L[k][:-1] for k in ("t", "com", "com_ref", "swing_ref", "swing_foot")}
-    out.update({k: L[k][1:] for k in ("feet", "contact", "forces")})
-    return out
-
-
 def runs_of(flags):
     """(start, stop) index pairs of the runs of True."""
     d = np.diff(np.concatenate([[0], flags.astype(int), [0]]))
@@ -98,10 +88,6 @@ def test_printed_errors_are_the_simulators(crawl):
         k = np.flatnonzero(L["swing_foot"] >= 0)
         err = np.linalg.norm(L["feet"][k, L["swing_foot"][k]] - L["swing_ref"][k], axis=1)
         assert out[f"{name}_swing_err_max"] == pytest.approx(np.nanmax(err), rel=1e-9)
-        S = one_state(L)                    # the foot of the reference's state, 1 ms later
-        k = np.flatnonzero(S["swing_foot"] >= 0)
-        err = np.linalg.norm(S["feet"][k, S["swing_foot"][k]] - S["swing_ref"][k], axis=1)
-        assert out[f"{name}_swing_err_max_same_state"] == pytest.approx(np.nanmax(err), rel=1e-9)
         # Slip over each stance (planned and in MuJoCo contact): the site's horizontal drift from
         # where the stance began, and the contact point's sliding, ∫ (ṗ_site − ω × r e_z) dt
         # (the rolling of the foot sphere removed; ω of the tick before, as a rectangle rule).
@@ -120,7 +106,7 @@ def test_printed_errors_are_the_simulators(crawl):
         # A crawl that walked, tracked and did not slide (bounds, not stored numbers).
         assert out[f"{name}_distance"] > 0.9 * QUICK and out[f"{name}_qp_failures"] == 0
         assert out[f"{name}_com_err_xy_max"] < 1e-3
-        assert out[f"{name}_swing_err_max"] < 2e-3 and out[f"{name}_swing_err_max_same_state"] < 2e-3
+        assert out[f"{name}_swing_err_max"] < 2e-3
         assert sliding < 2e-3
 
 
@@ -132,7 +118,7 @@ def test_com_stays_inside_the_support_polygons(crawl):
     planned = float(out["com_margin_planned"])
     assert planned == load_config("hyq").gait.com_margin
     for name, L in runs.items():
-        S = one_state(L)
+        S = L
         contact = S["contact"]
         assert contact.sum(axis=1).min() >= 3, f"{name}: fewer than three feet on the ground"
         margins = hull_margins(S["com"][:, :2], S["feet"], contact)
@@ -155,7 +141,7 @@ def test_cop_is_the_inverted_pendulums(crawl):
     and Euler with the angular momentum neglected), c̈ by central differences of MuJoCo's CoM."""
     out, runs, _, _ = crawl
     for name, L in runs.items():
-        S = one_state(L)
+        S = L
         t, com = S["t"], S["com"]
         fz = S["forces"][:, :, 2]
         cop = (fz[:, :, None] * S["feet"][:, :, :2]).sum(axis=1) / fz.sum(axis=1)[:, None]
