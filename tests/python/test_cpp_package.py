@@ -9,7 +9,8 @@ import sys
 
 import pytest
 
-from test_examples import check_arm, check_quadruped, parse
+from script_output import parse
+from test_examples import check_arm, check_quadruped
 from wbid.loading import robots_dir
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]

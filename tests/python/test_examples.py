@@ -5,37 +5,18 @@ dynamics at the final state (RNEA(q, v, q̈) = Sᵀτ + J_cᵀf), Newton's law f
 still. The C++ examples print the same names and are checked by the same functions
 (test_cpp_package.py)."""
 
-import json
-import pathlib
-import subprocess
-import sys
-
 import numpy as np
 import pinocchio as pin
 
+from script_output import run_script
 from wbid.loading import MODELS, robots_dir
 from wbid_helpers import pin_model
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
 LWA = pin.LOCAL_WORLD_ALIGNED
 
 
-def parse(text: str) -> dict:
-    """The "name = value  # comment" lines of an example's output, values as floats or arrays."""
-    out = {}
-    for line in text.splitlines():
-        line = line.split("#")[0]
-        if " = " in line:
-            name, value = line.split(" = ", 1)
-            out[name.strip()] = np.array(json.loads(value), dtype=float)
-    return out
-
-
 def run_python_example(name: str) -> dict:
-    proc = subprocess.run([sys.executable, str(ROOT / "examples" / name), "--quick"], cwd=ROOT,
-                          capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return parse(proc.stdout)
+    return run_script(f"examples/{name}", "--quick", timeout=120)
 
 
 def _model(name: str, reference: str):

@@ -5,38 +5,19 @@ mass matrix built here from the URDF (the closed forms of joint-space, task-spac
 operational-space inverse dynamics), the exact solution of the designed error dynamics, and the
 URDF's limits against the joint trajectories MuJoCo simulated."""
 
-import json
-import pathlib
-import subprocess
-import sys
-
 import numpy as np
 import pinocchio as pin
 import pytest
 
+from script_output import run_script
 from wbid.loading import MODELS, robots_dir
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
 HAND = "panda_hand_tcp"
 LWA = pin.LOCAL_WORLD_ALIGNED
 
 
-def parse(text: str) -> dict:
-    """The "name = value  # comment" lines of a script's output, values as floats or arrays."""
-    out = {}
-    for line in text.splitlines():
-        line = line.split("  #")[0]
-        if " = " in line:
-            name, value = line.split(" = ", 1)
-            out[name.strip()] = np.array(json.loads(value), dtype=float)
-    return out
-
-
 def run(script: str, *args: str) -> dict:
-    proc = subprocess.run([sys.executable, str(ROOT / "examples" / "tutorial" / script), "--quick", *args],
-                          cwd=ROOT, capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return parse(proc.stdout)
+    return run_script(f"examples/tutorial/{script}", "--quick", *args, timeout=120)
 
 
 @pytest.fixture(scope="module")

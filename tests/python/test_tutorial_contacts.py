@@ -13,39 +13,21 @@ print is checked against references computed here, never against stored numbers:
 """
 
 import functools
-import json
-import pathlib
-import subprocess
-import sys
 
 import numpy as np
 import pinocchio as pin
 
+from script_output import run_script
 from wbid.loading import MODELS, robots_dir
 from wbid_helpers import pin_model
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
 LWA = pin.LOCAL_WORLD_ALIGNED
 FEET = ["lf_foot", "lh_foot", "rf_foot", "rh_foot"]
 
 
-def parse(text: str) -> dict:
-    """The "name = value  # comment" lines of a script's output, values as floats or arrays."""
-    out = {}
-    for line in text.splitlines():
-        line = line.split("#")[0]
-        if " = " in line:
-            name, value = line.split(" = ", 1)
-            out[name.strip()] = np.array(json.loads(value), dtype=float)
-    return out
-
-
 @functools.lru_cache(maxsize=None)
 def run_chapter(name: str) -> dict:
-    proc = subprocess.run([sys.executable, str(ROOT / "examples" / "tutorial" / name), "--quick"],
-                          cwd=ROOT, capture_output=True, text=True, timeout=180)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return parse(proc.stdout)
+    return run_script(f"examples/tutorial/{name}", "--quick", timeout=180)
 
 
 @functools.lru_cache(maxsize=None)

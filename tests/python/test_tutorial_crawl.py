@@ -5,7 +5,6 @@ contact forces at every tick), recomputed here with other code (scipy's convex h
 run-length bookkeeping), against closed forms (the force regularisation's CoM sag, the linear
 inverted pendulum) and against Pinocchio's model; never against stored numbers."""
 
-import json
 import pathlib
 import subprocess
 import sys
@@ -14,6 +13,7 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
+from script_output import parse
 from wbid.robots import load_config
 from wbid_helpers import pin_model
 
@@ -21,17 +21,6 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 RUNS = ("weighted", "priorities")
 G = 9.81
 QUICK = 0.15        # m, the --quick walk
-
-
-def parse(text: str) -> dict:
-    """The "name = value  # comment" lines, values as floats or arrays."""
-    out = {}
-    for line in text.splitlines():
-        line = line.split("#")[0]
-        if " = " in line:
-            name, value = line.split(" = ", 1)
-            out[name.strip()] = np.array(json.loads(value), dtype=float)
-    return out
 
 
 @pytest.fixture(scope="module")

@@ -5,38 +5,19 @@ gravity torques, Jacobians and the CoM of the simulated states), closed forms (a
 sinking m g / (4 K), Newton's law m Δċ = ∫ (Σ f + m g) dt, Coulomb's law) applied to the
 simulator's own contact forces."""
 
-import json
-import pathlib
-import subprocess
-import sys
-
 import numpy as np
 import pinocchio as pin
 
+from script_output import run_script
 from wbid_helpers import pin_model
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
 LWA = pin.LOCAL_WORLD_ALIGNED
 HYQ_FEET = ["lf_foot", "lh_foot", "rf_foot", "rh_foot"]
 TALOS_SOLES = ["left_sole_link", "right_sole_link"]
 
 
-def parse(text: str) -> dict:
-    """The "name = value  # comment" lines of a script's output, values as floats or arrays."""
-    out = {}
-    for line in text.splitlines():
-        line = line.split("#")[0]
-        if " = " in line:
-            name, value = line.split(" = ", 1)
-            out[name.strip()] = np.array(json.loads(value), dtype=float)
-    return out
-
-
 def run_chapter(name: str) -> dict:
-    proc = subprocess.run([sys.executable, str(ROOT / "examples" / "tutorial" / name), "--quick"], cwd=ROOT,
-                          capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return parse(proc.stdout)
+    return run_script(f"examples/tutorial/{name}", "--quick")
 
 
 def _rnea_residual(model, q, v, qdd, tau, wrenches):
