@@ -246,15 +246,15 @@ def run_stand(
         ref = com0 + dp
         wc.com_task.set_reference(ref, dv, da)
         q, v = sim.state()
-        fpos = sim.foot_positions()
         tau, sol = wc.step(q, v)
         cf = wc.ctrl.contact_forces() if sol.ok else {}
         st = wc.ctrl.state  # kinematics at (q, v)
         heights = {f: float(st.frame_position(wc.foot_ids[f])[2]) for f in feet}
         rates = {f: float(st.frame_velocity(wc.foot_ids[f])[2]) for f in feet}
         sim.step(tau)
-        # mj_step computes the contact forces at the state it starts from: (q, v) of this tick
-        contacts = sim.foot_contacts()
+        # mj_step computes the feet and the contact forces at the state it starts from: (q, v) of
+        # this tick (before the step they were the last tick's)
+        contacts, fpos = sim.foot_contacts(), sim.foot_positions()
         if estimator is not None:
             estimator.update({f: contacts[f][1][2] for f in feet}, heights, rates)
             if estimator_feed:
