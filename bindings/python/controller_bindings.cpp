@@ -49,7 +49,9 @@ void bind_controller(nb::module_& m) {
               "Bound the velocity after dt, |qd + dt qdd| <= v_max (URDF velocity limits by default).")
       .def_rw("position", &JointLimitSettings::position,
               "Bound the position after dt, q_min <= q + dt qd + dt^2 qdd / 2 <= q_max (URDF limits "
-              "by default).")
+              "by default). While it binds it acts as a PD law of damping ratio 0.71: a joint arriving "
+              "at speed v passes the limit by up to about 0.067 v dt (set the limits that much inside "
+              "for a hard stop).")
       .def_rw("dt", &JointLimitSettings::dt, "Horizon (s, > 0) of the velocity and position limits.");
   nb::class_<JointLimits, Constraint>(
       m, "JointLimits",

@@ -1,5 +1,7 @@
 #pragma once
-// All of wbid's public API.
+// All of wbid's public API (and Eigen's geometry: quaternions, rotations for references).
+#include <Eigen/Geometry>
+
 #include "wbid/constraints/joint_limits.hpp"
 #include "wbid/constraints/torque_limits.hpp"
 #include "wbid/contacts/compliant_contact.hpp"

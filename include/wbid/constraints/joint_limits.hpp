@@ -9,6 +9,9 @@
 
 namespace wbid {
 
+/// The position bound q + dT q̇ + dT² q̈ / 2 <= q_max acts, while it binds, as a PD law of damping
+/// ratio 1/√2: a joint arriving at speed v passes q_max by up to ≈ 0.067 v dT (examples/tutorial/
+/// 03_limits.py); limits set that much inside stop it short of the true ones.
 struct JointLimitSettings {
   bool acceleration = false;
   bool velocity = false;

@@ -19,7 +19,8 @@ class FrameTask : public TrackingTask {
 
   /// Desired world placement; velocity and acceleration ([linear; angular], task axes) default 0.
   /// Without a reference the task holds the frame where it is at its first compute.
-  void set_reference(const Vector3d& position, const Matrix3d& rotation);
+  /// (The rotation is not used by a Position task.)
+  void set_reference(const Vector3d& position, const Matrix3d& rotation = Matrix3d::Identity());
   void set_reference(const Vector3d& position, const Matrix3d& rotation, const Vector6d& velocity,
                      const Vector6d& acceleration);
   int frame_id() const { return frame_; }
