@@ -17,11 +17,10 @@ import json
 import pathlib
 import sys
 
-import numpy as np
-
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests" / "python"))
-from friction_reference import min_friction, net_wrench_rows  # noqa: E402
+from friction_reference import worst_friction_ticks  # noqa: E402
 
+import wbid  # noqa: E402
 from wbid.sim.disturbances import FloorFriction  # noqa: E402
 from wbid.walk import run_walk  # noqa: E402
 
@@ -29,17 +28,10 @@ from wbid.walk import run_walk  # noqa: E402
 def friction_need(result, top: int) -> list[dict]:
     """The ``top`` ticks of largest friction used: t, used, need, used / need, stance feet."""
     L = result.logs
-    weight = L["forces"][0, :, 2].sum()
-    f, on = L["ctrl_forces"], L["stance"]
-    loaded = on & (f[..., 2] >= 0.05 * weight)
-    used = np.where(loaded, np.hypot(f[..., 0], f[..., 1]) / np.maximum(f[..., 2], 1e-9), 0).max(axis=1)
-    rows = []
-    for k in np.argsort(-used)[:top]:
-        points, forces = L["feet"][k][on[k]], f[k][on[k]]
-        need = min_friction(points, net_wrench_rows(points) @ forces.ravel(), facets=16, iterations=20)
-        rows.append({"t": float(L["t"][k]), "used": float(used[k]), "need": need,
-                     "ratio": float(used[k] / need), "stance_feet": int(on[k].sum())})
-    return rows
+    weight = wbid.load_robot("hyq").mass * 9.81  # loaded feet carry >= 5 % of it, as in the walk's metric
+    return [{"t": float(L["t"][k]), "used": used, "need": need, "ratio": used / need,
+             "stance_feet": int(L["stance"][k].sum())}
+            for k, used, need in worst_friction_ticks(L, weight, top)]
 
 
 def main() -> None:

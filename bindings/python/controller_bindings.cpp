@@ -12,15 +12,7 @@ void bind_controller(nb::module_& m) {
       "(wbid.LinearRows); wbid.PythonConstraint does that from an error and its Jacobian.")
       .def(nb::init<std::string>(), "name"_a,
            "For a Python subclass: its rows come from its compute(state, contacts, rows).")
-      .def("compute_rows",
-           [](Constraint& k, const Controller& c) {
-             const ContactSet& contacts = c.contacts();
-             for (int i = 0; i < contacts.size(); ++i) contacts.pointer(i)->compute(c.state());
-             LinearRows rows;
-             k.compute(c.state(), contacts, rows);
-             return rows;
-           },
-           "controller"_a,
+      .def("compute_rows", &rows_at<Constraint>, "controller"_a,
            "The constraint's rows at the controller's current state (controller.update(q, v) first) "
            "and active contacts.")
       .def_prop_ro("name", &Constraint::name, "The constraint's name (unique in a controller).")

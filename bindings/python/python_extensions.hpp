@@ -30,6 +30,18 @@ inline void call_python_compute(const nb::detail::trampoline& self, const std::s
 /// controller).
 inline void quiet_leak_warnings() { nb::set_leak_warnings(false); }
 
+/// The rows a task or a constraint computes at the controller's current state and active
+/// contacts, the contacts' kinematics computed first as the controller's solve does (the
+/// compute_rows of both).
+template <typename TaskOrConstraint>
+LinearRows rows_at(TaskOrConstraint& object, const Controller& controller) {
+  const ContactSet& contacts = controller.contacts();
+  for (int i = 0; i < contacts.size(); ++i) contacts.pointer(i)->compute(controller.state());
+  LinearRows rows;
+  object.compute(controller.state(), contacts, rows);
+  return rows;
+}
+
 class PyTask : public Task {
  public:
   NB_TRAMPOLINE(Task);

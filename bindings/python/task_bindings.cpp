@@ -51,11 +51,7 @@ void bind_tasks(nb::module_& m) {
       .def("compute_rows",
            [](Task& t, const Controller& c) {
              t.check_robot(c.robot());
-             const ContactSet& contacts = c.contacts();
-             for (int i = 0; i < contacts.size(); ++i) contacts.pointer(i)->compute(c.state());  // as step does
-             LinearRows rows;
-             t.compute(c.state(), c.contacts(), rows);
-             return rows;
+             return rows_at(t, c);
            },
            "controller"_a,
            "The task's rows at the controller's current state (controller.update(q, v) first) and "

@@ -49,3 +49,25 @@ def min_friction(points: np.ndarray, wrench: np.ndarray, fmax=None, facets: int 
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if feasible(mid) else (mid, hi)
     return hi
+
+
+def friction_used(logs: dict, weight: float) -> np.ndarray:
+    """Per logged tick of a walk: the largest |f_t| / f_n of the controller's forces over the
+    planned stance feet carrying at least 5 % of ``weight`` (N), 0 when none does."""
+    f, on = logs["ctrl_forces"], logs["stance"]
+    loaded = on & (f[..., 2] >= 0.05 * weight)
+    return np.where(loaded, np.hypot(f[..., 0], f[..., 1]) / np.maximum(f[..., 2], 1e-9), 0).max(axis=1)
+
+
+def worst_friction_ticks(logs: dict, weight: float, top: int) -> list[tuple[int, float, float]]:
+    """The ``top`` ticks of most friction used, largest first: (tick, used, need), need the least
+    friction any distribution of that tick's net contact wrench over its stance feet needs
+    (a 16-facet pyramid around the cone: a lower bound of the Euclidean need)."""
+    used = friction_used(logs, weight)
+    out = []
+    for k in np.argsort(-used)[:top]:
+        on = logs["stance"][k]
+        points, forces = logs["feet"][k][on], logs["ctrl_forces"][k][on]
+        need = min_friction(points, net_wrench_rows(points) @ forces.ravel(), facets=16, iterations=20)
+        out.append((int(k), float(used[k]), need))
+    return out

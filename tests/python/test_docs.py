@@ -27,9 +27,11 @@ def test_docs_build_without_warnings_and_document_the_api(tmp_path):
     text = ""
     for page in (tmp_path / "site" / "api").glob("*/index.html"):
         text += html.unescape(re.sub(r"<[^>]+>", " ", page.read_text()))
-    public = [n for n in wbid.__all__] if hasattr(wbid, "__all__") else [
-        n for n in dir(wbid) if not n.startswith("_") and (n[0].isupper() or callable(getattr(wbid, n)))
-        and not isinstance(getattr(wbid, n), type(wbid))]
+    public = [n for n in dir(wbid) if not n.startswith("_") and (n[0].isupper() or callable(getattr(wbid, n)))
+              and not isinstance(getattr(wbid, n), type(wbid))]
     missing = [n for n in public if f"wbid.{n}" not in text]
+    # the methods of the compiled classes, each with its name in the reference
+    missing += [f"{n}.{attr}" for n in public if isinstance(getattr(wbid, n), type)
+                for attr, value in vars(getattr(wbid, n)).items()
+                if not attr.startswith("_") and type(value).__name__ == "nb_method" and attr not in text]
     assert not missing, f"not in the API reference: {missing}"
-    assert "compute_rows" in text and "Controller.step" not in missing  # methods are documented too

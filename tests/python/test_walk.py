@@ -98,19 +98,17 @@ def test_walk_uses_at_most_1_5_times_the_friction_its_motion_needs(hyq_walk):
     contact wrench over the same stance feet needs (friction_reference: a 16-facet pyramid
     around the cone, so the reference is a lower bound and the check conservative). Measured on
     this 0.3 m crawl: 0.272 against 0.244 (1.12x)."""
-    from friction_reference import min_friction, net_wrench_rows
+    from friction_reference import friction_used, worst_friction_ticks
+    from wbid_helpers import pin_model
+
+    import pinocchio as pin
 
     L = hyq_walk.logs
-    weight = L["forces"][0, :, 2].sum()
-    f, on = L["ctrl_forces"], L["stance"]
-    loaded = on & (f[..., 2] >= 0.05 * weight)
-    used = np.where(loaded, np.hypot(f[..., 0], f[..., 1]) / np.maximum(f[..., 2], 1e-9), 0).max(axis=1)
-    assert used.max() == pytest.approx(hyq_walk.summary["friction_used_max"])
-    for k in np.argsort(-used)[:10]:
-        points, forces = L["feet"][k][on[k]], f[k][on[k]]
-        need = min_friction(points, net_wrench_rows(points) @ forces.ravel(), facets=16, iterations=20)
+    weight = pin.computeTotalMass(pin_model("hyq")) * 9.81
+    assert friction_used(L, weight).max() == pytest.approx(hyq_walk.summary["friction_used_max"])
+    for k, used, need in worst_friction_ticks(L, weight, 10):
         assert need > 0.1  # these ticks' motion needs friction: the bound can fail
-        assert used[k] <= 1.5 * need, (L["t"][k], used[k], need)
+        assert used <= 1.5 * need, (L["t"][k], used, need)
 
 
 def test_walk_unloads_before_lift_off(hyq_walk):
