@@ -3,10 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace wbid {
 
 void LinearRows::resize(int rows, int nqdd, int ntau, int nf) {
+  if (rows < 0 || nqdd < 0 || ntau < 0 || nf < 0)  // a task written by a user (Python) sizes them
+    throw std::invalid_argument("wbid: LinearRows.resize(" + std::to_string(rows) + ", " + std::to_string(nqdd) +
+                                ", " + std::to_string(ntau) + ", " + std::to_string(nf) + "): sizes must be >= 0");
   selection_block = Selection::None;
   weight_scale = 1.0;
   A_qdd.setZero(rows, nqdd);

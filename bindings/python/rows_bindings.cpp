@@ -24,7 +24,7 @@ void bind_rows(nb::module_& m) {
       .def(nb::init<>(), "Empty rows (0 rows, blocks of 0 columns); resize() before filling them.")
       .def("resize", &LinearRows::resize, "rows"_a, "nqdd"_a, "ntau"_a, "nf"_a,
            "Sizes the blocks (nqdd = nv or 0, ntau = na or 0, nf = contacts.nf or 0) and zeroes "
-           "them; the bounds become 0.")
+           "them; the bounds become -inf and +inf (ValueError for a negative size).")
       .def("set_target", &LinearRows::set_target, "b"_a, "Cost rows: lower = upper = b.")
       .def_prop_ro("rows", &LinearRows::rows, "Number of rows (set by resize).")
       .def_prop_rw(

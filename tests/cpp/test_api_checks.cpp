@@ -68,6 +68,15 @@ TEST(ApiChecks, ObjectsOfAnotherRobotAreRejected) {
   controller.add_contact(std::make_shared<PointContact>(b, "lf_foot"));
 }
 
+TEST(ApiChecks, LinearRowsSizesAreChecked) {
+  LinearRows rows;
+  EXPECT_THROW(rows.resize(-1, 0, 0, 0), std::invalid_argument);
+  EXPECT_THROW(rows.resize(2, -3, 0, 0), std::invalid_argument);
+  rows.resize(2, 3, 0, 1);
+  EXPECT_EQ(rows.rows(), 2);
+  EXPECT_EQ(rows.A_qdd.cols(), 3);
+}
+
 TEST(ApiChecks, TorqueTaskSizeIsChecked) {
   const RobotModel robot = hyq();
   Controller controller(robot);

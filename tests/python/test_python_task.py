@@ -163,6 +163,12 @@ def test_python_task_errors_are_clear():
     _, ctrl, q, v, _ = moving_hyq()
     with pytest.raises(ValueError, match=r"jacobian \(2, 18\), expected \(3,\) and \(3, 18\)"):
         WrongShape(robot, np.zeros(3), 1.0, 1.0).compute_rows(ctrl)
+    with pytest.raises(ValueError, match="sizes must be >= 0"):
+        wbid.LinearRows().resize(-1, robot.nv, 0, 0)
+    rows = wbid.LinearRows()
+    rows.resize(2, robot.nv, 0, 0)
+    with pytest.raises(ValueError, match="has 3 rows, the rows were sized for 2"):
+        rows.A_qdd = np.zeros((3, robot.nv))
     with pytest.raises(TypeError, match="has no compute"):  # a bare wbid.Task
         wbid.Task("bare", 1).compute_rows(ctrl)
 
