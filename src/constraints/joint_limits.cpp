@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "wbid/robot_state.hpp"
 #include "wbid/tasks/task.hpp"
@@ -52,6 +53,10 @@ void JointLimits::set_position_limits(const Eigen::Ref<const VectorXd>& q_min,
 
 void JointLimits::compute(const RobotState& state, const ContactSet&, LinearRows& rows) {
   const int na = static_cast<int>(qdd_max_.size());
+  // It reads q and v by its own robot's indices: another robot's state would be read out of bounds.
+  if (state.robot().nv() != base_dofs_ + na || state.robot().na() != na)
+    throw std::invalid_argument("wbid: joint limits '" + name() + "' were built for a robot with " +
+                                std::to_string(na) + " actuated joints, not for " + state.robot().description());
   const double dt = settings_.dt;
   rows.resize_selection(na, LinearRows::Selection::Qdd);
   lower_source_.setConstant(Source::None);

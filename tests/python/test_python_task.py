@@ -234,3 +234,14 @@ def test_a_bare_constraint_has_no_compute():
     ctrl.add_constraint(wbid.Constraint("bare"))
     with pytest.raises(TypeError, match="constraint 'bare' has no compute"):
         ctrl.step(q, v)
+
+
+def test_constraint_rows_of_another_robot_are_refused():
+    """compute_rows of a controller's joint limits on another robot's controller: an error, not
+    an out-of-bounds read of that robot's state."""
+    _, hyq, q, v, _ = moving_hyq()
+    ur5 = wbid.Controller(wbid.load_robot("ur5"))
+    ur5.update(wbid.load_robot("ur5").neutral_configuration(), np.zeros(6))
+    with pytest.raises(ValueError, match="joint limits 'joint_limits' were built for a robot with 12"):
+        hyq.joint_limits.compute_rows(ur5)
+    assert hyq.joint_limits.compute_rows(hyq).rows == 12
