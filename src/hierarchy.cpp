@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "least_squares_active_set.hpp"
 #include "reserve.hpp"
 
 namespace wbid {
@@ -93,7 +94,7 @@ QpStatus HierarchySolver::solve(const QpProblem& hard, const std::vector<Hierarc
     report = LevelReport{};
     report.priority = level.priority;
     Work& w = work_[k];
-    const QpStatus s = solve_level(w, hard, level, report);
+    const QpStatus s = solve_level(w, hard, level, report, k + 1 == count);
     if (s != QpStatus::Solved && k == 0) status = s;  // the hard constraints have no solution
     report.solved = s == QpStatus::Solved;
     reserve(row_values_, level.eq_rows());  // (levels of other sizes: no reallocation)
@@ -103,10 +104,14 @@ QpStatus HierarchySolver::solve(const QpProblem& hard, const std::vector<Hierarc
     report.residual = residual.norm();
     report.violation = std::sqrt(violation(level));
     fix_inequalities(level);
-    if (tolerance_ > 0 && k + 1 < count)
+    if (k + 1 == count) {
+      // (the last level: no level below to confine)
+    } else if (tolerance_ > 0) {
       fix_equalities(level);
-    else
+    } else {
+      factor_level_rows(w, level);
       shrink_null_space(w);
+    }
     report.time = micros(t0, Clock::now());
   }
   if (status != QpStatus::Solved) {
@@ -118,61 +123,151 @@ QpStatus HierarchySolver::solve(const QpProblem& hard, const std::vector<Hierarc
 }
 
 QpStatus HierarchySolver::solve_level(Work& w, const QpProblem& hard, const HierarchyLevel& level,
-                                      LevelReport& report) {
+                                      LevelReport& report, bool last) {
   const int r = r_, p = level.in_rows(), m = level.eq_rows();
+  w.factored = false;  // En and its QR: only where needed (factor_level_rows)
   if (r == 0 || (m == 0 && p == 0)) {  // nothing left to choose
     w.En.resize(0, r);
+    w.factored = true;
+    w.rank = 0;
     return QpStatus::Solved;
   }
   const MatrixXd& N = *N_;
-  // The level's rows on u, x = x0 + N u.
-  w.En.resize(m, r);
-  w.En.noalias() = level.E.lazyProduct(N);  // (small: no GEMM blocking overhead)
   w.er.resize(m);
   w.er.noalias() = level.E * x0_;
   w.er = level.e - w.er;
-  // The directions the level's equality rows leave flat: null(En), from (En)ᵀ P = Q R (its last
-  // r − rank columns of Q; all of u without equality rows). shrink_null_space reuses them.
+  // Last tick bound no row: the level's least-squares step, from the QR the null space needs
+  // anyway (not the last level's), if it still binds none.
+  if (!last && w.active_set && w.active_set->active_rows() == 0) {
+    factor_level_rows(w, level);
+    if (unconstrained_step(w, hard, level)) {
+      report.iterations = 1;
+      return QpStatus::Solved;
+    }
+  }
+  const int n_in = hard.n_in() + fixed_ + p;
+  const bool sized = w.solver && w.qp.n() == r + p && w.qp.n_in() == n_in;
+  build_rows(w, hard, level);
+  if (!w.active_set) w.active_set = std::make_shared<detail::LeastSquaresActiveSet>();
+  detail::LeastSquaresActiveSet& active_set = *w.active_set;
+  // The cost in least-squares form over y = (u, s): ‖E (x0 + N u) − e‖² + Σ w s².
+  w.sqrt_w = level.slack_weight.cwiseSqrt();
+  detail::LeastSquaresCost& cost = active_set.cost();
+  cost.Ex = &level.E;
+  cost.N = N_ == &identity_ ? nullptr : N_;
+  cost.sqrt_w = &w.sqrt_w;
+  cost.m = m, cost.r = r, cost.p = p;
+  w.ey.setZero(m + p);
+  w.ey.head(m) = w.er;
+  auto certified = [&](const VectorXd& y) {
+    report.iterations += active_set.iterations();
+    report.active_rows = active_set.active_rows();
+    x0_.noalias() += N * y.head(r);
+    return QpStatus::Solved;
+  };
+  // The last tick's binding rows, if they still certify the optimum (the common tick).
+  w.y.resize(r + p);
+  if (sized && active_set.solve_from_last(cost, w.ey, w.qp.C, w.qp.l, w.qp.u, w.y)) return certified(w.y);
+  // Else from a feasible start: the levels above's solution (this level's rows at their
+  // violation there), whose binding rows are mostly this level's; the level's QP with a proximal
+  // term, once, when that point is not feasible (level 0) or on the shape's first tick (it sizes
+  // the fallback's solver: no allocation later).
+  w.y.setZero(r + p);
+  w.y.tail(p) = -w.qp.l.tail(p).cwiseMax(0.0).cwiseMin(w.qp.u.tail(p));  // −s = clamp(0, l, u)
+  bool start = sized;
+  for (int i = 0; start && i < n_in - p; ++i)
+    start = w.qp.l[i] <= 1e-9 * (1.0 + std::abs(w.qp.l[i])) && w.qp.u[i] >= -1e-9 * (1.0 + std::abs(w.qp.u[i]));
+  if (!start && proximal_solve(w, level, report, 1) == QpStatus::Solved) w.y = w.result.y;
+  if (active_set.solve(cost, w.ey, w.qp.C, w.qp.l, w.qp.u, w.y, 3 * (n_in + r + p) + 10)) return certified(w.y);
+  // Not certified (degenerate rows cycling): the proximal iterations, exact but slower.
+  report.iterations += active_set.iterations();
+  const QpStatus s = proximal_solve(w, level, report, kMaxProximalSteps);
+  if (s != QpStatus::Solved) return s;
+  x0_.noalias() += N * w.center;
+  return s;
+}
+
+bool HierarchySolver::unconstrained_step(Work& w, const QpProblem& hard, const HierarchyLevel& level) {
+  // Independent rows (rank = m): (En)ᵀ P = Q R, so En u = er for u = Q [R₁₁⁻ᵀ Pᵀ er; 0], the
+  // minimum-norm step (the flat directions held); kept when it leaves every row within bounds,
+  // as then no row binds at the level's optimum (its QP is convex).
+  const int m = level.eq_rows(), r = r_;
+  if (m == 0 || w.rank != m) return false;
+  reserve(w.u, r);
+  auto u = w.u.head(r);
+  u.setZero();
+  auto c = u.head(m);
+  c.noalias() = w.qr.colsPermutation().transpose() * w.er;
+  w.qr.matrixR().topLeftCorner(m, m).triangularView<Eigen::Upper>().transpose().solveInPlace(c);
+  reserve(w.scratch, n_);
+  const MatrixXd& h = w.qr.matrixQR();
+  for (int k = m - 1; k >= 0; --k)  // u ← Q u, Q = H₀ ⋯ H_{m−1}
+    u.segment(k, r - k).applyHouseholderOnTheLeft(h.col(k).tail(r - k - 1), w.qr.hCoeffs()[k], w.scratch.data());
+  reserve(w.dx, n_);
+  auto x = w.dx.head(n_);
+  x = x0_;
+  x.noalias() += *N_ * u;
+  auto within = [&](const Eigen::Ref<const MatrixXd>& rows, const Eigen::Ref<const VectorXd>& lo,
+                    const Eigen::Ref<const VectorXd>& hi) {
+    const int k = static_cast<int>(rows.rows());
+    reserve(w.values, k);
+    auto values = w.values.head(k);
+    values.noalias() = rows * x;
+    for (int i = 0; i < k; ++i)
+      if (values[i] < lo[i] - 1e-9 * (1.0 + std::abs(lo[i])) || values[i] > hi[i] + 1e-9 * (1.0 + std::abs(hi[i])))
+        return false;
+    return true;
+  };
+  if (!within(hard.C, hard.l, hard.u) || !within(F_.topRows(fixed_), F_lo_.head(fixed_), F_hi_.head(fixed_)) ||
+      !within(level.D, level.lower, level.upper))
+    return false;
+  x0_ = x;
+  return true;
+}
+
+void HierarchySolver::factor_level_rows(Work& w, const HierarchyLevel& level) {
+  if (w.factored) return;
+  w.factored = true;
+  const int r = r_, m = level.eq_rows();
+  // The level's rows on u (En = E N) and the directions they leave flat: null(En), from (En)ᵀ P =
+  // Q R (its last r − rank columns of Q; all of u without equality rows).
+  w.En.resize(m, r);
+  if (N_ == &identity_)
+    w.En = level.E;
+  else
+    w.En.noalias() = level.E * *N_;
   w.rank = 0;
   if (m > 0) {
     w.Et = w.En.transpose();
     w.qr.setThreshold(kRankThreshold);
     w.qr.compute(w.Et);
     w.rank = static_cast<int>(w.qr.rank());
-    w.Q.resize(r, r);
-    w.hh.resize(r);
-    w.qr.householderQ().evalTo(w.Q, w.hh);
   }
-  // The closed form when no inequality binds; but the level's QP is solved once for each shape
-  // first, so that a tick where a row binds later allocates nothing.
-  const int n_in = hard.n_in() + fixed_ + p;
-  const bool sized = w.solver && w.qp.n() == r + p && w.qp.n_in() == n_in;
-  if (sized && try_unconstrained(w, hard, level, report)) return QpStatus::Solved;
-  w.Dn.resize(p, r);
-  w.Dn.noalias() = level.D.lazyProduct(N);
-  w.CN.resize(hard.n_in(), r);
-  w.CN.noalias() = hard.C.lazyProduct(N);
-  w.FN.resize(fixed_, r);
-  w.FN.noalias() = F_.topRows(fixed_).lazyProduct(N);
-  const int flat = r - w.rank;
+}
 
+void HierarchySolver::build_rows(Work& w, const QpProblem& hard, const HierarchyLevel& level) {
+  // Rows over y = (u, s): the hard inequalities, the levels above's, this level's (with its slacks).
+  const MatrixXd& N = *N_;
+  const int r = r_, p = level.in_rows();
+  const bool identity = N_ == &identity_;
+  w.Dn.resize(p, r);
+  w.CN.resize(hard.n_in(), r);
+  w.FN.resize(fixed_, r);
+  if (identity) {
+    w.Dn = level.D;
+    w.CN = hard.C;
+    w.FN = F_.topRows(fixed_);
+  } else {
+    w.Dn.noalias() = level.D * N;
+    w.CN.noalias() = hard.C * N;
+    w.FN.noalias() = F_.topRows(fixed_) * N;
+  }
   QpProblem& qp = w.qp;
-  qp.resize(r + p, 0, n_in);
-  // ‖En u − er‖² + Σ w s², halved (½ yᵀ H y + gᵀ y), and a proximal term in the flat directions.
-  auto Huu = qp.H.topLeftCorner(r, r);
-  Huu.selfadjointView<Eigen::Lower>().rankUpdate(w.En.transpose(), 2.0);
-  double curvature = 1.0;
-  for (int i = 0; i < r; ++i) curvature = std::max(curvature, Huu(i, i));
-  for (int i = 0; i < p; ++i) curvature = std::max(curvature, 2.0 * level.slack_weight[i]);
-  const double lambda = kProximal * curvature;
-  if (flat > 0 && m > 0)
-    Huu.selfadjointView<Eigen::Lower>().rankUpdate(w.Q.rightCols(flat), lambda);
-  else if (flat > 0)
-    Huu.diagonal().array() += lambda;
-  Huu.triangularView<Eigen::StrictlyUpper>() = Huu.transpose();
-  for (int i = 0; i < p; ++i) qp.H(r + i, r + i) = 2.0 * level.slack_weight[i];
-  qp.g.head(r).noalias() = -2.0 * w.En.transpose() * w.er;
-  // Rows: the hard inequalities, the levels above's, this level's (with its slacks).
+  // (H and g: proximal_solve's; the active set reads the rows only)
+  const int n_in = hard.n_in() + fixed_ + p;
+  qp.C.setZero(n_in, r + p);
+  qp.l.resize(n_in);
+  qp.u.resize(n_in);
   int row = 0;
   auto bounds = [&](const Eigen::Ref<const MatrixXd>& rows_x, const Eigen::Ref<const MatrixXd>& rows_u,
                     const Eigen::Ref<const VectorXd>& lo, const Eigen::Ref<const VectorXd>& hi) {
@@ -190,6 +285,33 @@ QpStatus HierarchySolver::solve_level(Work& w, const QpProblem& hard, const Hier
   const int own = row;
   bounds(level.D, w.Dn, level.lower, level.upper);
   for (int i = 0; i < p; ++i) qp.C(own + i, r + i) = -1.0;
+}
+
+QpStatus HierarchySolver::proximal_solve(Work& w, const HierarchyLevel& level, LevelReport& report, int steps) {
+  factor_level_rows(w, level);
+  const int r = r_, p = level.in_rows(), m = level.eq_rows(), flat = r - w.rank;
+  if (m > 0) {  // Q of (En)ᵀ P = Q R: its last `flat` columns are the flat directions
+    w.Q.resize(r, r);
+    w.hh.resize(r);
+    w.qr.householderQ().evalTo(w.Q, w.hh);
+  }
+  QpProblem& qp = w.qp;
+  // ‖En u − er‖² + Σ w s², halved (½ yᵀ H y + gᵀ y), and a proximal term in the flat directions.
+  qp.H.setZero(r + p, r + p);
+  qp.g.setZero(r + p);
+  auto Huu = qp.H.topLeftCorner(r, r);
+  Huu.selfadjointView<Eigen::Lower>().rankUpdate(w.En.transpose(), 2.0);
+  double curvature = 1.0;
+  for (int i = 0; i < r; ++i) curvature = std::max(curvature, Huu(i, i));
+  for (int i = 0; i < p; ++i) curvature = std::max(curvature, 2.0 * level.slack_weight[i]);
+  const double lambda = kProximal * curvature;
+  if (flat > 0 && m > 0)
+    Huu.selfadjointView<Eigen::Lower>().rankUpdate(w.Q.rightCols(flat), lambda);
+  else if (flat > 0)
+    Huu.diagonal().array() += lambda;
+  Huu.triangularView<Eigen::StrictlyUpper>() = Huu.transpose();
+  for (int i = 0; i < p; ++i) qp.H(r + i, r + i) = 2.0 * level.slack_weight[i];
+  qp.g.head(r).noalias() = -2.0 * w.En.transpose() * w.er;
 
   if (!w.solver) w.solver = make_solver(solver_name_);
   // Proximal point: min f(u) + λ/2 ‖Zᵀ(u − u_j)‖² (Z the flat directions, u_j the last iterate)
@@ -198,7 +320,7 @@ QpStatus HierarchySolver::solve_level(Work& w, const QpProblem& hard, const Hier
   w.g0 = qp.g.head(r);
   w.center.setZero(r);
   double lam = lambda, previous = std::numeric_limits<double>::infinity();
-  for (int it = 0; it < (flat > 0 ? kMaxProximalSteps : 1); ++it) {
+  for (int it = 0; it < (flat > 0 ? steps : 1); ++it) {
     w.solver->solve(qp, w.result);
     report.iterations += w.result.iterations;
     if (w.result.status != QpStatus::Solved) return w.result.status;
@@ -228,59 +350,7 @@ QpStatus HierarchySolver::solve_level(Work& w, const QpProblem& hard, const Hier
     }
   }
   report.active_rows = static_cast<int>((w.result.active.array() != 0).count());
-  x0_.noalias() += N * w.center;
   return QpStatus::Solved;
-}
-
-bool HierarchySolver::try_unconstrained(Work& w, const QpProblem& hard, const HierarchyLevel& level,
-                                        LevelReport& report) {
-  // The level's least-squares step with the flat directions held (the proximal iteration's
-  // fixed point from u = 0), kept when it violates no inequality row: then it is the level's
-  // QP solution too (the problem is convex). Independent rows (rank = rows): R₁ᵀ w₁ = Pᵀ er, u =
-  // Q₁ w₁; no flat direction (rank = r): the normal equations EnᵀEn u = Enᵀ er.
-  const int m = level.eq_rows(), rank = w.rank;
-  if (m > 0 && rank != m && rank != r_) return false;
-  w.dx.setZero(n_);
-  if (m > 0) {
-    reserve(w.c, m);  // (grown, never shrunk: no reallocation when the levels' sizes alternate)
-    reserve(w.u, r_);
-    auto u = w.u.head(r_);
-    if (rank == m) {
-      auto c = w.c.head(m);
-      c.noalias() = w.qr.colsPermutation().transpose() * w.er;
-      w.qr.matrixR().topLeftCorner(rank, rank).triangularView<Eigen::Upper>().transpose().solveInPlace(c);
-      u.noalias() = w.Q.leftCols(rank) * c;
-    } else {
-      w.G.resize(r_, r_);
-      w.G.setZero();
-      w.G.selfadjointView<Eigen::Lower>().rankUpdate(w.En.transpose());
-      w.llt.compute(w.G);
-      if (w.llt.info() != Eigen::Success) return false;
-      u.noalias() = w.En.transpose() * w.er;
-      w.llt.solveInPlace(u);
-    }
-    w.dx.noalias() = *N_ * u;
-  }
-  w.dx += x0_;  // the candidate x
-  auto within = [&](const Eigen::Ref<const MatrixXd>& rows, const Eigen::Ref<const VectorXd>& lo,
-                    const Eigen::Ref<const VectorXd>& hi) {
-    const int k = static_cast<int>(rows.rows());
-    if (k == 0) return true;
-    reserve(w.values, k);
-    auto values = w.values.head(k);
-    values.noalias() = rows * w.dx;
-    for (int i = 0; i < k; ++i) {
-      const double tol = 1e-10 * (1.0 + std::abs(values[i]));
-      if (values[i] < lo[i] - tol || values[i] > hi[i] + tol) return false;
-    }
-    return true;
-  };
-  if (!within(hard.C, hard.l, hard.u) || !within(F_.topRows(fixed_), F_lo_.head(fixed_), F_hi_.head(fixed_)) ||
-      !within(level.D, level.lower, level.upper))
-    return false;
-  x0_ = w.dx;
-  report.active_rows = 0;
-  return true;
 }
 
 double HierarchySolver::violation(const HierarchyLevel& level) {
@@ -324,11 +394,18 @@ void HierarchySolver::fix_equalities(const HierarchyLevel& level) {
 }
 
 void HierarchySolver::shrink_null_space(Work& w) {
-  // null(En): the flat directions solve_level found.
+  // null(En): N Q's last r − rank columns, Q = H₀ ⋯ H_{rank−1} the reflectors of (En)ᵀ's QR
+  // (applied on the right: a few rank-one updates instead of forming Q and a product).
   if (r_ == 0 || w.En.rows() == 0 || w.En.cols() != r_ || w.rank == 0) return;
-  const int rank = w.rank;
-  w.N.resize(n_, r_ - rank);
-  w.N.noalias() = N_->lazyProduct(w.Q.rightCols(r_ - rank));
+  const int rank = w.rank, r = r_;
+  w.NQ.resize(n_, r);
+  w.NQ = *N_;
+  reserve(w.scratch, n_);
+  const MatrixXd& h = w.qr.matrixQR();
+  for (int k = 0; k < rank; ++k)
+    w.NQ.rightCols(r - k).applyHouseholderOnTheRight(h.col(k).tail(r - k - 1), w.qr.hCoeffs()[k], w.scratch.data());
+  w.N.resize(n_, r - rank);
+  w.N = w.NQ.rightCols(r - rank);
   N_ = &w.N;
   r_ -= rank;
 }

@@ -14,12 +14,15 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Cholesky>
 #include <Eigen/QR>
 
 #include "wbid/solvers/qp_solver.hpp"
 
 namespace wbid {
+
+namespace detail {
+class LeastSquaresActiveSet;
+}
 
 /// One priority level's rows in the QP's variables x.
 struct HierarchyLevel {
@@ -89,17 +92,25 @@ class HierarchySolver {
     QpProblem qp;
     QpResult result;
     Eigen::ColPivHouseholderQR<MatrixXd> qr;
-    MatrixXd En, Dn, CN, FN, Q, Et, N;  // N: the null-space basis after this level
-    VectorXd er, hh, g0, center, flat_center, c, u, dx, values;
+    MatrixXd En, Dn, CN, FN, Q, Et, N, NQ;  // N: the null-space basis after this level
+    VectorXd er, hh, g0, center, flat_center, scratch, u, dx, values;
     int rank = 0;  // of En
-    MatrixXd G;    // EnᵀEn of the closed form
-    Eigen::LLT<MatrixXd> llt;
+    bool factored = false;  // En and qr are this tick's
+    VectorXd sqrt_w, ey, y;  // the level's cost ‖E y − ey‖² over y = (u, s), its √(slack weights)
+    std::shared_ptr<detail::LeastSquaresActiveSet> active_set;  // (shared: an incomplete type here)
   };
   bool setup_equalities(const QpProblem& hard);
-  /// The QP of one level in (u, s); returns its status.
-  QpStatus solve_level(Work& w, const QpProblem& hard, const HierarchyLevel& level, LevelReport& report);
-  /// The level's unconstrained least-squares step, kept (true) when no inequality row binds.
-  bool try_unconstrained(Work& w, const QpProblem& hard, const HierarchyLevel& level, LevelReport& report);
+  /// The QP of one level in y = (u, s), by the active set from the levels above's solution (the
+  /// proximal iterations when it certifies no optimum); returns its status.
+  QpStatus solve_level(Work& w, const QpProblem& hard, const HierarchyLevel& level, LevelReport& report, bool last);
+  /// The level's least-squares step when its rows are independent, kept (true) if it binds no row.
+  bool unconstrained_step(Work& w, const QpProblem& hard, const HierarchyLevel& level);
+  /// En = E N and the QR of its transpose (the level's rank and flat directions), once per tick.
+  void factor_level_rows(Work& w, const HierarchyLevel& level);
+  /// The level's inequality rows over y: the hard ones, the levels above's, its own (w.qp's C, l, u).
+  void build_rows(Work& w, const QpProblem& hard, const HierarchyLevel& level);
+  /// At most `steps` proximal iterations of the level's QP (w.qp) with the backend; u in w.center.
+  QpStatus proximal_solve(Work& w, const HierarchyLevel& level, LevelReport& report, int steps);
   /// Removes from N the directions of the level's equality rows (E N).
   void shrink_null_space(Work& w);
   void fix_equalities(const HierarchyLevel& level);

@@ -169,11 +169,11 @@ def test_controller_levels_match_the_reference(make, formulation):
         levels = ctrl.hierarchy_levels()
         assert [r.priority for r in sol.levels] == [lv.priority for lv in levels]
         ours = _level_costs(sol.levels)
-        # Both backends' cascades agree; the reference where it converges (often not: the
-        # controller's rows span 1e-8 … 1e4 in scale).
+        # Both backends' cascades agree (the levels' active set is the backends' fallback only);
+        # the reference where it converges (often not: the rows span 1e-8 … 1e4 in scale).
         for backend in ("daqp", "eiquadprog"):
             _, _, reports = wbid.HierarchySolver(backend).solve(ctrl.qp, levels)
-            np.testing.assert_allclose(_level_costs(reports), ours, rtol=1e-5, atol=1e-8)
+            np.testing.assert_allclose(_level_costs(reports), ours, rtol=1e-9, atol=1e-9)
         try:
             _, costs = reference_cascade(ctrl.qp, levels, eps=1e-9, slack=1e-9, max_iter=200)
         except RuntimeError:
