@@ -1,4 +1,5 @@
 // The hierarchical build: each task's rows into its priority level, in the QP's variables.
+#include <algorithm>
 #include <cmath>
 
 #include "reserve.hpp"
@@ -28,33 +29,48 @@ void Formulation::build_levels(const RobotState& state, const ContactSet& contac
     (tasks[i]->is_inequality() ? level_in_ : level_eq_)[level_of[i]] += rows.rows();
   }
   for (int k = 0; k < levels.count; ++k) out[k].resize(level_eq_[k], level_in_[k], n);
-  level_eq_.assign(levels.count, 0);  // now the next free row of each level
-  level_in_.assign(levels.count, 0);
-  for (size_t i = 0; i < tasks.size(); ++i) {
-    const LinearRows* rows = task_rows_[i];
-    if (!rows) continue;
-    HierarchyLevel& level = out[level_of[i]];
-    const int r = rows->rows();
-    const double w = tasks[i]->weight() * rows->weight_scale;
-    detail::reserve(offset_, r);
-    auto c = offset_.head(r);
-    if (tasks[i]->is_inequality()) {
-      // lower <= rows·y <= upper, rows·y = D x + c; its violation weighs w per row.
-      int& at = level_in_[level_of[i]];
-      map_rows_to_qp(*rows, state, contacts, level.D.middleRows(at, r), c);
-      level.lower.segment(at, r) = rows->lower - c;
-      level.upper.segment(at, r) = rows->upper - c;
-      level.slack_weight.segment(at, r).setConstant(w);
-      at += r;
-    } else {
-      // w ‖rows·y − b‖² = ‖√w (E x + c − b)‖².
-      int& at = level_eq_[level_of[i]];
-      auto E = level.E.middleRows(at, r);
-      map_rows_to_qp(*rows, state, contacts, E, c);
-      const double s = std::sqrt(w);
-      E *= s;
-      level.e.segment(at, r) = s * (rows->b() - c);
-      at += r;
+  // Each level's rows, the tasks' √weight folded in, stacked in y (the QP's variables without
+  // the leg elimination) and reduced to z once per level and kind (one product, not one per task).
+  const int ny = num_variables(robot, nf);
+  int most = 0;
+  for (int k = 0; k < levels.count; ++k) most = std::max({most, level_eq_[k], level_in_[k]});
+  if (elim_) detail::reserve(mapped_y_, most, ny);
+  detail::reserve(offset_, most);
+  for (int k = 0; k < levels.count; ++k) {
+    HierarchyLevel& level = out[k];
+    for (const bool inequality : {false, true}) {
+      const int total = inequality ? level_in_[k] : level_eq_[k];
+      if (total == 0) continue;
+      MatrixXd& dst = inequality ? level.D : level.E;
+      auto c = offset_.head(total);
+      int at = 0;
+      for (size_t i = 0; i < tasks.size(); ++i) {
+        const LinearRows* rows = task_rows_[i];
+        if (!rows || level_of[i] != k || tasks[i]->is_inequality() != inequality) continue;
+        const int r = rows->rows();
+        const double w = tasks[i]->weight() * rows->weight_scale;
+        // w ‖rows·y − b‖² = ‖√w (E x + c − b)‖²; a band keeps its rows (its violation weighs w).
+        const double s = inequality ? 1.0 : std::sqrt(w);
+        auto block = elim_ ? mapped_y_.block(at, 0, r, ny) : dst.middleRows(at, r);
+        map_rows(*rows, state, contacts, block, c.segment(at, r), s);
+        at += r;
+      }
+      if (elim_) elim_->to_reduced(mapped_y_.topRows(total), dst, c);
+      at = 0;
+      for (size_t i = 0; i < tasks.size(); ++i) {
+        const LinearRows* rows = task_rows_[i];
+        if (!rows || level_of[i] != k || tasks[i]->is_inequality() != inequality) continue;
+        const int r = rows->rows();
+        const double w = tasks[i]->weight() * rows->weight_scale;
+        if (inequality) {
+          level.lower.segment(at, r) = rows->lower - c.segment(at, r);
+          level.upper.segment(at, r) = rows->upper - c.segment(at, r);
+          level.slack_weight.segment(at, r).setConstant(w);
+        } else {
+          level.e.segment(at, r) = std::sqrt(w) * rows->b() - c.segment(at, r);
+        }
+        at += r;
+      }
     }
   }
 }

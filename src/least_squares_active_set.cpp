@@ -33,9 +33,11 @@ bool LeastSquaresActiveSet::solve(const LeastSquaresCost& E, const Eigen::Ref<co
       side_[i] = -1;
     if (side_[i] != 0) working_[count_++] = i;
   }
+  bool refactor = true;  // (a row joining updates the factors instead)
   while (iterations_ < max_iterations) {
     ++iterations_;
-    factor_working_set(G);
+    if (refactor) factor_working_set(G);
+    refactor = true;
     face_step(E, e, y);
     auto p = p_.head(n);
     const double length = p.cwiseAbs().maxCoeff();
@@ -58,7 +60,7 @@ bool LeastSquaresActiveSet::solve(const LeastSquaresCost& E, const Eigen::Ref<co
       }
       y += alpha * p;
       if (block >= 0) {
-        join(block, block_side);
+        refactor = !join(G, block, block_side);
         continue;
       }
     }
@@ -70,9 +72,13 @@ bool LeastSquaresActiveSet::solve(const LeastSquaresCost& E, const Eigen::Ref<co
   return false;
 }
 
-void LeastSquaresActiveSet::join(int row, int side) {
+bool LeastSquaresActiveSet::join(const Eigen::Ref<const MatrixXd>& G, int row, int side) {
+  // The factors of the working set updated for it (one column); when it (nearly) depends on the
+  // working rows, a new pivoted factorisation decides which of them stays.
+  const bool updated = face_.n == count_ && face_.append(G.row(row).transpose(), kRankThreshold);
   side_[row] = side;
   working_[count_++] = row;
+  return updated;
 }
 
 void LeastSquaresActiveSet::leave(int j) {
@@ -106,8 +112,10 @@ bool LeastSquaresActiveSet::solve_from_last(const LeastSquaresCost& E, const Eig
     if (!std::isfinite(side_[i] > 0 ? hi[i] : lo[i])) return false;
   }
   // A few updates of the guess at most: each certifies or not; the caller falls back.
+  bool refactor = true;
   for (;; ++iterations_) {
-    factor_working_set(G);
+    if (refactor) factor_working_set(G);
+    refactor = true;
     // A point of the face, G_W y = b_W: G_Wᵀ = Q₁ R₁₁, so y = Q₁ R₁₁⁻ᵀ b_W.
     y.setZero();
     auto b = y.head(count_);
@@ -132,7 +140,7 @@ bool LeastSquaresActiveSet::solve_from_last(const LeastSquaresCost& E, const Eig
         if (under > 1 && under > most) most = under, row = i, row_side = -1;
       }
       if (row < 0) return true;
-      join(row, row_side);
+      refactor = !join(G, row, row_side);
     }
     if (iterations_ >= kGuessUpdates) return false;
   }
@@ -155,7 +163,7 @@ void LeastSquaresActiveSet::factor_working_set(const Eigen::Ref<const MatrixXd>&
     working_[j] = order_[j];
     if (j >= face_.rank) side_[working_[j]] = 0;
   }
-  count_ = face_.rank;
+  count_ = face_.n = face_.rank;  // (the factors of the independent rows alone)
 }
 
 void LeastSquaresActiveSet::face_step(const LeastSquaresCost& E, const Eigen::Ref<const VectorXd>& e,

@@ -40,7 +40,9 @@ class LeastSquaresActiveSet {
 
  private:
   void size(int n, int rows, int me);
-  void join(int row, int side);  // a row into the working set, at its upper (+1) or lower bound
+  /// A row into the working set, at its upper (+1) or lower (−1) bound, the factors updated;
+  /// false when they need a new factorisation.
+  bool join(const Eigen::Ref<const MatrixXd>& G, int row, int side);
   void leave(int j);             // the working set's j-th row out
   void factor_working_set(const Eigen::Ref<const MatrixXd>& G);
   /// The minimum-norm step p to the minimum of ‖E (y + p) − e‖ over the face (G_W p = 0).

@@ -17,6 +17,7 @@ struct PivotedQr {
   mutable VectorXd work;  // one column's scratch per reflector
   Eigen::VectorXi perm;   // column j of the factors is column perm[j] of the matrix
   int m = 0, n = 0, rank = 0;
+  double first = 0;  // the first pivot's magnitude (the rank threshold's reference)
 
   /// Room for up to `rows` x `cols` (allocates only when it grows).
   void reserve(int rows, int cols) {
@@ -32,7 +33,7 @@ struct PivotedQr {
     m = rows, n = cols, rank = 0;
     const int size = std::min(m, n);
     for (int j = 0; j < n; ++j) perm[j] = j;
-    double first = 0;
+    first = 0;
     for (int k = 0; k < size; ++k) {
       int best = k;
       double best_norm = -1;
@@ -55,6 +56,26 @@ struct PivotedQr {
             .applyHouseholderOnTheLeft(a.col(k).segment(k + 1, m - k - 1), tau[k], work.data());
       rank = k + 1;
     }
+  }
+  /// Appends a column to a factorisation of full column rank (n = rank): its reflectors applied,
+  /// one more of its own. False (nothing appended) when it depends on the others (below the
+  /// threshold, relative to the first pivot).
+  bool append(const Eigen::Ref<const VectorXd, 0, Eigen::InnerStride<>>& column, double threshold) {
+    if (rank != n || n >= a.cols()) return false;
+    auto col = a.col(n).head(m);
+    col = column;
+    for (int k = 0; k < rank; ++k)
+      col.segment(k, m - k).applyHouseholderOnTheLeft(a.col(k).segment(k + 1, m - k - 1), tau[k], work.data());
+    if (rank == m) return false;
+    const double norm = col.segment(rank, m - rank).norm();
+    if (rank == 0) first = norm;
+    if (!(norm > threshold * first) || norm == 0.0) return false;
+    double beta = 0;
+    col.segment(rank, m - rank).makeHouseholderInPlace(tau[rank], beta);
+    a(rank, rank) = beta;
+    perm[n] = n;
+    ++n, ++rank;
+    return true;
   }
   /// v ← Qᵀ v (v of size m).
   void apply_qt(Eigen::Ref<VectorXd> v) const {

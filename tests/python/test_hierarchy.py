@@ -68,26 +68,62 @@ def random_generic_problems():
     return out
 
 
-@pytest.mark.parametrize("solver, unsolved", [("auto", 0), ("eiquadprog", 5)])
-def test_cascade_matches_an_independent_one_on_random_problems(random_generic_problems, solver, unsolved):
-    """500 problems. A backend alone may fail on a level whose active rows are degenerate (the
-    levels above's bounds, tight at their optima): that level keeps the solution above (2 of
-    500 with eiquadprog, 21 with DAQP); "auto" (DAQP, then eiquadprog) solved every level."""
+@pytest.mark.parametrize("solver", ["auto", "daqp", "eiquadprog"])
+def test_cascade_matches_an_independent_one_on_random_problems(random_generic_problems, solver):
+    """500 problems, every level solved with each backend (the levels' active set uses the
+    backend only as a fallback; before it, a backend alone failed on levels whose active rows
+    were degenerate: 2 of 500 with eiquadprog, 21 with DAQP)."""
     cascade = wbid.HierarchySolver(solver)
-    compared = failed = 0
+    compared = 0
     for hard, levels, costs in random_generic_problems:
         status, x, reports = cascade.solve(hard, levels)
         assert status == wbid.QpStatus.Solved
         assert _hard_violation(hard, x) < 1e-9
-        if not all(r.solved for r in reports):
-            failed += 1
-            continue
+        assert all(r.solved for r in reports)
         if costs is None:  # the reference did not converge (counted below)
             continue
         compared += 1
         np.testing.assert_allclose(_level_costs(reports), costs, rtol=COST_TOL, atol=1e-8)
-    assert failed <= unsolved
     assert compared >= 450
+
+
+def _degenerate(hard, rng):
+    """The hard rows with dependent copies binding together: two rows repeated, their sum with
+    the summed bounds, and three rows through one point (a vertex shared like a friction cone's
+    apex): a working set then holds dependent rows."""
+    n, C = hard.g.size, hard.C
+    if C.shape[0] < 2:
+        return None
+    x_f = rng.standard_normal(n) * 0.05
+    apex = rng.standard_normal((3, n))
+    hard.C = np.vstack([C, C[:2], C[0] + C[1], apex])
+    hard.l = np.concatenate([hard.l, hard.l[:2], [hard.l[0] + hard.l[1]], np.full(3, -np.inf)])
+    hard.u = np.concatenate([hard.u, hard.u[:2], [hard.u[0] + hard.u[1]], apex @ x_f])
+    return hard
+
+
+def test_dependent_binding_rows_match_the_reference():
+    """200 random problems whose hard rows include dependent copies (binding together when
+    either binds): per-level costs equal to the reference's, the hard rows within 1e-9."""
+    rng = np.random.default_rng(5)
+    cascade = wbid.HierarchySolver("auto")
+    compared = 0
+    for _ in range(200):
+        hard, levels = _random_generic(rng)
+        if _degenerate(hard, rng) is None or hard.A.shape[0] and np.linalg.matrix_rank(hard.A) < hard.A.shape[0]:
+            continue
+        status, x, reports = cascade.solve(hard, levels)
+        if status != wbid.QpStatus.Solved:  # the apex rows may exclude the equalities' solutions
+            continue
+        assert _hard_violation(hard, x) < 1e-9
+        assert all(r.solved for r in reports)
+        try:
+            _, costs = reference_cascade(hard, levels)
+        except RuntimeError:
+            continue
+        compared += 1
+        np.testing.assert_allclose(_level_costs(reports), costs, rtol=COST_TOL, atol=1e-8)
+    assert compared >= 100
 
 
 def test_a_tolerance_keeps_the_levels_above_within_it(random_generic_problems):
