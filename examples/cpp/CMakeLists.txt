@@ -7,8 +7,9 @@ project(wbid_example LANGUAGES CXX)
 find_package(wbid REQUIRED)
 
 # One control step of HyQ standing; an arm reaching (examples/arm_reach.py's twin); HyQ shifting
-# its CoM (examples/quadruped_stand.py's twin).
-foreach(example stand_hyq arm_reach quadruped_shift)
+# its CoM (examples/quadruped_stand.py's twin); a fixed-rate 1 kHz loop with contact switches and
+# its timing distribution.
+foreach(example stand_hyq arm_reach quadruped_shift control_loop)
   add_executable(${example} ${example}.cpp)
   target_link_libraries(${example} PRIVATE wbid::wbid)
 endforeach()

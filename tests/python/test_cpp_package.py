@@ -50,3 +50,20 @@ def test_cpp_arm_reach(build):
 
 def test_cpp_quadruped_shift(build):
     check_quadruped(parse(_run(build, "quadruped_shift", "--quick")))
+
+
+@pytest.mark.parametrize("mode, com_max, feet_max", [([], 1e-2, 5e-3), (["--priorities"], 1e-3, 1e-3)],
+                         ids=["weighted", "priorities"])
+def test_cpp_control_loop(build, mode, com_max, feet_max):
+    """The fixed-rate loop runs its 2 s (2000 ticks, 6 contact switches) without a failed step,
+    the CoM on its reference (strict priorities: 10 times closer), the feet back where they
+    started; it prints its timing distribution (a figure, not asserted)."""
+    out = _run(build, "control_loop", "--quick", *mode)
+    values = parse(out)
+    assert values["ticks"] == 2000 and values["failures"] == 0
+    assert values["contact_switches"] == 6
+    assert values["com_error_max"] < com_max  # measured: 4.0 mm weighted, 0.28 mm with priorities
+    assert values["feet_drift"] < feet_max  # 2.0 mm, 0.09 mm
+    for line in ("step (Solution::timings.total): median", "call (wall time of step()): median",
+                 "tick start lateness: median"):
+        assert line in out
