@@ -93,6 +93,19 @@ void bind_tasks(nb::module_& m) {
       .def_prop_ro("q_max", &JointRangeTask::q_max, nb::rv_policy::copy,
                    "Upper positions of the selected joints (dim, rad or m).")
       .def_prop_ro("dt", &JointRangeTask::dt, "Horizon (s) at which the range holds.");
+  nb::class_<CoMRegionTask, Task>(m, "CoMRegionTask",
+                                  "The CoM's horizontal position kept in a convex region at the horizon dt: "
+                                  "A (c + dt cd + dt^2 cdd / 2)_xy <= b (e.g. the support polygon shrunk by a "
+                                  "margin); an inequality task that gives way below higher levels.")
+      .def(nb::init<std::string, const Eigen::Ref<const MatrixXd>&, const Eigen::Ref<const VectorXd>&, double,
+                    double>(),
+           "name"_a, "A"_a, "b"_a, "dt"_a = 0.1, "weight"_a = 1.0,
+           "A: k x 2 half-plane normals (world x, y), b: their k offsets (m); dt: the horizon (s).")
+      .def("set_region", &CoMRegionTask::set_region, "A"_a, "b"_a,
+           "Sets the half-planes (A: k x 2, b: k, finite); ValueError otherwise.")
+      .def_prop_ro("matrix", &CoMRegionTask::matrix, nb::rv_policy::copy, "The half-planes' normals A (k x 2).")
+      .def_prop_ro("bounds", &CoMRegionTask::bounds, nb::rv_policy::copy, "The half-planes' offsets b (k, m).")
+      .def_prop_ro("dt", &CoMRegionTask::dt, "Horizon (s) at which the region holds.");
 
   nb::class_<TrackingTask, Task>(
       m, "TrackingTask",

@@ -41,6 +41,7 @@ from ._wbid import (  # noqa: F401
     JointLimits,
     JointLimitSettings,
     JointRangeTask,
+    CoMRegionTask,
     LevelReport,
     LinearRows,
     MomentumTask,

@@ -76,4 +76,34 @@ void JointRangeTask::compute(const RobotState& state, const ContactSet&, LinearR
   }
 }
 
+CoMRegionTask::CoMRegionTask(std::string name, const Eigen::Ref<const MatrixXd>& A,
+                             const Eigen::Ref<const VectorXd>& b, double dt, double weight)
+    : Task(std::move(name), weight), dt_(dt) {
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw std::invalid_argument("wbid: CoMRegionTask '" + this->name() + "': dt must be > 0 s");
+  set_region(A, b);
+}
+
+void CoMRegionTask::set_region(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const VectorXd>& b) {
+  const std::string owner = "CoMRegionTask '" + name() + "'";
+  check_size((owner + " matrix columns (x, y)").c_str(), 2, A.cols());
+  check_size((owner + " bounds").c_str(), A.rows(), b.size());
+  if (!A.allFinite() || !b.allFinite())
+    throw std::invalid_argument("wbid: " + owner + ": the half-planes must be finite");
+  A_ = A;
+  b_ = b;
+}
+
+void CoMRegionTask::compute(const RobotState& state, const ContactSet&, LinearRows& rows) {
+  // a (c + dt ċ + dt²/2 (J q̈ + J̇ q̇)) <= b  ⇔  (dt²/2) a J q̈ <= b − a (c + dt ċ + dt²/2 J̇ q̇).
+  const int k = dim();
+  const double h = 0.5 * dt_ * dt_;
+  rows.resize(k, state.robot().nv(), 0, 0);
+  rows.A_qdd.noalias() = h * A_ * state.com_jacobian().topRows<2>();
+  const Eigen::Vector2d drift =
+      (state.com() + dt_ * state.com_velocity() + h * state.com_drift()).head<2>();
+  rows.upper = b_ - A_ * drift;
+  rows.lower.setConstant(-kInfinity);
+}
+
 }  // namespace wbid

@@ -55,6 +55,29 @@ class JointRangeTask : public Task {
   double dt_;
 };
 
+/// The CoM's horizontal position kept inside a convex region at the horizon dt: the half-planes
+/// a_iᵀ (c + dt ċ + dt² c̈ / 2)_xy <= b_i (A: k x 2, world x and y), e.g. the support polygon
+/// shrunk by a margin. A band on c̈ = J_c q̈ + J̇_c q̇: at a lower priority it gives way to the
+/// levels above; at a higher one it bounds what the levels below may do with the CoM.
+class CoMRegionTask : public Task {
+ public:
+  CoMRegionTask(std::string name, const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const VectorXd>& b,
+                double dt = 0.1, double weight = 1.0);
+  int dim() const override { return static_cast<int>(b_.size()); }
+  bool is_inequality() const override { return true; }
+  /// Throws std::invalid_argument unless A is k x 2 and b of size k, finite.
+  void set_region(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const VectorXd>& b);
+  const MatrixXd& matrix() const { return A_; }
+  const VectorXd& bounds() const { return b_; }
+  double dt() const { return dt_; }
+  void compute(const RobotState& state, const ContactSet& contacts, LinearRows& rows) override;
+
+ private:
+  MatrixXd A_;
+  VectorXd b_;
+  double dt_;
+};
+
 /// Throws std::invalid_argument unless lower and upper have size n, no NaN, lower <= upper.
 void check_band(const std::string& owner, Eigen::Index n, const Eigen::Ref<const VectorXd>& lower,
                 const Eigen::Ref<const VectorXd>& upper);
