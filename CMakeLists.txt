@@ -46,6 +46,7 @@ add_library(wbid SHARED
   src/formulation.cpp
   src/formulation_levels.cpp
   src/hierarchy.cpp
+  src/hierarchy_proximal.cpp
   src/least_squares_active_set.cpp
   src/contact_elimination.cpp
   src/solvers/qp_solver.cpp

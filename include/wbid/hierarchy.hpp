@@ -9,7 +9,10 @@
 // of the hard equalities and of the equality rows above (no growing stack of equalities), and
 // keeps the inequality rows above with their optimal violations as bounds,
 //   lower + s_j* <= D_j x <= upper + s_j*.
-// A level is never infeasible (its violation gives); only the hard constraints can be.
+// A level is never infeasible (its violation gives); only the hard constraints can be. Each
+// level's problem is solved exactly by a primal active set warm-started from the last tick's
+// working set (src/least_squares_active_set.hpp); the backend's QP with a proximal term is its
+// fallback (src/hierarchy_proximal.cpp).
 #include <memory>
 #include <string>
 #include <vector>
@@ -64,7 +67,7 @@ class HierarchySolver {
   QpStatus solve(const QpProblem& hard, const std::vector<HierarchyLevel>& levels, int count, VectorXd& x,
                  std::vector<LevelReport>& reports);
 
-  /// Weight of the proximal term λ/2 ‖Zᵀ(u − u_j)‖² that makes each level's Hessian definite
+  /// (The fallback's) weight of the proximal term λ/2 ‖Zᵀ(u − u_j)‖² that makes a level's Hessian definite
   /// in the directions Z its equality rows leave flat, relative to the level's largest curvature
   /// (u: the step from the levels above's solution; u_j: the last proximal iterate).
   static constexpr double kProximal = 1e-4;
