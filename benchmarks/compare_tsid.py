@@ -1,9 +1,11 @@
 """Side-by-side control-step time and torque agreement: wbid vs TSID (figures, not a test).
 
-    OMP_NUM_THREADS=1 python benchmarks/compare_tsid.py [--steps 6000] [--json out.json]
+    OMP_NUM_THREADS=1 python benchmarks/compare_tsid.py [--steps 6000] [--json out.json] [--markdown]
 
-Runs in one process when both `wbid` and `tsid` import (see benchmarks/README.md for a TSID venv
-that also sees wbid). Otherwise run it once per venv and compare the saved files:
+Runs in one process when both `wbid` and `tsid` import: `bash benchmarks/setup_tsid.sh` makes
+such a venv (TSID 1.10 built against wbid's Pinocchio, wbid linked in), then
+`OMP_NUM_THREADS=1 ../tsid-venv/bin/python benchmarks/compare_tsid.py --markdown` prints the
+README's table. Otherwise run it once per venv and compare the saved files:
 
     python benchmarks/compare_tsid.py --only wbid --save /tmp/wbid.npz    # wbid venv
     python benchmarks/compare_tsid.py --only tsid --save /tmp/tsid.npz    # TSID venv
@@ -512,6 +514,27 @@ def report(results, load):
     return rows
 
 
+LABELS = {"hyq_standing": "HyQ standing", "hyq_crawl": "HyQ crawl, contact switches",
+          "hyq_crawl_fast": "HyQ fast crawl (stress)", "talos_standing": "Talos standing",
+          "talos_sway": "Talos CoM sway"}
+
+
+def markdown(rows, load):
+    """The README's table: both libraries timed the same way (from Python, the call around each
+    library's step), median and p99 ratios, the torque agreement and the load."""
+    print(f"\nload {load[0]:.2f} (1 min average at the start)\n")
+    print("| problem | wbid µs (median / p99) | TSID µs (median / p99) | TSID / wbid median | "
+          "TSID / wbid p99 | max \\|Δτ\\| N m |")
+    print("|---|---|---|---|---|---|")
+    for row in rows:
+        if "wbid" not in row or "tsid" not in row:
+            continue
+        w, t = row["wbid"], row["tsid"]
+        print(f"| {LABELS.get(row['problem'], row['problem'])} | {w['python_median_us']:.1f} / "
+              f"{w['python_p99_us']:.1f} | {t['python_median_us']:.1f} / {t['python_p99_us']:.1f} | "
+              f"{row['ratio_python']:.2f} | {row['ratio_p99_python']:.2f} | {row['tau_max_abs_diff']:.1e} |")
+
+
 def save(path, results, load_avg):
     flat = {"meta|run|load": np.array(load_avg)}
     for name, rec in results.items():
@@ -543,8 +566,11 @@ def main():
     parser.add_argument("--problems", nargs="*", default=PROBLEMS,
                         choices=PROBLEMS + OPTIONAL_PROBLEMS)
     parser.add_argument("--only", choices=["wbid", "tsid"])
-    parser.add_argument("--wbid-solver", default="eiquadprog",
-                        help="wbid's QP backend (eiquadprog: the same solver as TSID's)")
+    parser.add_argument("--wbid-solver", default="auto",
+                        help="wbid's QP backend (default: wbid's default, as the README's table; "
+                             "eiquadprog: the same solver as TSID's)")
+    parser.add_argument("--markdown", action="store_true",
+                        help="print the README's table (both libraries timed from Python)")
     parser.add_argument("--save", help="write the raw results (npz)")
     parser.add_argument("--load", nargs="+", help="compare saved npz files instead of running")
     parser.add_argument("--json", help="write the summary table (json)")
@@ -579,6 +605,8 @@ def main():
             print(f"written {args.save}")
     rows = report(results, la)
     print(f"uptime load now: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    if args.markdown:
+        markdown(rows, la)
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"machine": platform.processor() or platform.machine(),
