@@ -82,6 +82,7 @@ import os
 import pathlib
 import pickle
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -277,6 +278,8 @@ def main() -> None:
     if args.child:
         child(args.child, args.steps, args.replay)
         return
+    if shutil.which("valgrind") is None:
+        raise SystemExit("valgrind is not installed (Debian: apt install valgrind)")
 
     names = [n.strip() for n in args.problems.split(",") if n.strip()]
     unknown = [n for n in names if n not in PROBLEMS]
