@@ -38,9 +38,10 @@ floating-base dynamics rows, the contact rows (no drift gains), friction pyramid
 normal-force bound in [0, 1e4] N per contact, and torque bounds (TSID's cost is 1/2 of this, the
 same minimiser). TSID adds 1e-8 I to its Hessian (eiquadprog solver), i.e. 1e-8 per variable in
 wbid's scaling; so wbid uses acceleration_regularization = 1e-8 and
-  HyQ:   wbid force_regularization 1e-7 (its default) = TSID ContactPoint force-regularisation
+  HyQ:   wbid force_regularization 1e-7 (m g)² (wbid's is dimensionless: forces per m g)
+         = TSID ContactPoint force-regularisation
          task with weight vector (1, 1, 1) and weight 9e-8, + TSID's 1e-8 Hessian term;
-  Talos: wbid force_regularization 1e-8 = TSID's Hessian term alone (TSID's Contact6d
+  Talos: wbid force_regularization 1e-8 (m g)² = TSID's Hessian term alone (TSID's Contact6d
          regularises the 6D wrench, not the corner forces, so its task weight is set to 0).
 Timing: wbid `sol.timings.total` (C++ update + build + solve) and the Python wall time of
 Controller.step; TSID: perf_counter around computeProblemData + solver.solve (Python calls).
@@ -230,7 +231,10 @@ class WbidRunner:
         s.formulation = wbid.FormulationType.Reduced
         s.solver = WBID_SOLVER[0]
         s.acceleration_regularization = ACC_REG
-        s.force_regularization = sc.force_reg
+        # wbid's force regularisation is dimensionless (forces in units of the robot's weight m g):
+        # TSID's absolute weight (N⁻²) is wbid's over (m g)².
+        weight = robot.mass * float(np.linalg.norm(robot.gravity))
+        s.force_regularization = sc.force_reg * weight**2
         s.torque_limits = True
         self.ctrl = wbid.Controller(robot, s)
         self.com = wbid.CoMTask(weight=1.0, kp=COM_KP, kd=COM_KD)
