@@ -46,6 +46,8 @@ bool HierarchySolver::setup_equalities(const QpProblem& hard) {
   if (m == 0) {
     if (identity_.rows() != n) identity_.setIdentity(n, n);
     N_ = &identity_;
+    CN_ = &hard.C;
+    cn_valid_ = true;
     r_ = n;
     x0_.setZero(n);
     return true;
@@ -65,6 +67,7 @@ bool HierarchySolver::setup_equalities(const QpProblem& hard) {
   x0_.noalias() = w.Q.leftCols(rank) * a;
   w.N = w.Q.rightCols(n - rank);
   N_ = &w.N;
+  cn_valid_ = false;  // (C N: computed where a level needs it, build_rows)
   r_ = n - rank;
   // Inconsistent equalities (e.g. contacts that ask the impossible): no level can hold them.
   reserve(row_values_, m);
@@ -251,15 +254,12 @@ void HierarchySolver::build_rows(Work& w, const QpProblem& hard, const Hierarchy
   const int r = r_, p = level.in_rows();
   const bool identity = N_ == &identity_;
   w.Dn.resize(p, r);
-  w.CN.resize(hard.n_in(), r);
   w.FN.resize(fixed_, r);
   if (identity) {
     w.Dn = level.D;
-    w.CN = hard.C;
     w.FN = F_.topRows(fixed_);
   } else {
     w.Dn.noalias() = level.D * N;
-    w.CN.noalias() = hard.C * N;
     w.FN.noalias() = F_.topRows(fixed_) * N;
   }
   QpProblem& qp = w.qp;
@@ -280,7 +280,13 @@ void HierarchySolver::build_rows(Work& w, const QpProblem& hard, const Hierarchy
     qp.l.segment(row, k) = lo - shift;
     row += k;
   };
-  bounds(hard.C, w.CN, hard.l, hard.u);
+  if (!cn_valid_) {
+    w.CN.resize(hard.n_in(), r);
+    if (hard.n_in() > 0) w.CN.noalias() = hard.C * N;
+    CN_ = &w.CN;
+    cn_valid_ = true;
+  }
+  bounds(hard.C, *CN_, hard.l, hard.u);
   bounds(F_.topRows(fixed_), w.FN, F_lo_.head(fixed_), F_hi_.head(fixed_));
   const int own = row;
   bounds(level.D, w.Dn, level.lower, level.upper);
@@ -329,17 +335,31 @@ void HierarchySolver::fix_equalities(const HierarchyLevel& level) {
 
 void HierarchySolver::shrink_null_space(Work& w) {
   // null(En): N Q's last r − rank columns, Q = H₀ ⋯ H_{rank−1} the reflectors of (En)ᵀ's QR
-  // (applied on the right: a few rank-one updates instead of forming Q and a product).
+  // (applied on the right: a few rank-one updates instead of forming Q and a product); the hard
+  // rows in the new basis the same way, C N Q (not C times the new N).
   if (r_ == 0 || w.En.rows() == 0 || w.En.cols() != r_ || w.rank == 0) return;
   const int rank = w.rank, r = r_;
-  w.NQ.resize(n_, r);
-  w.NQ = *N_;
-  reserve(w.scratch, n_);
   const MatrixXd& h = w.qr.matrixQR();
-  for (int k = 0; k < rank; ++k)
-    w.NQ.rightCols(r - k).applyHouseholderOnTheRight(h.col(k).tail(r - k - 1), w.qr.hCoeffs()[k], w.scratch.data());
-  w.N.resize(n_, r - rank);
-  w.N = w.NQ.rightCols(r - rank);
+  auto rotate = [&](const MatrixXd& rows, MatrixXd& scratch, MatrixXd& out) {
+    if (rows.rows() == 0) {
+      out.resize(0, r - rank);
+      return;
+    }
+    scratch = rows;
+    reserve(w.scratch, static_cast<int>(rows.rows()));
+    for (int k = 0; k < rank; ++k)
+      scratch.rightCols(r - k).applyHouseholderOnTheRight(h.col(k).tail(r - k - 1), w.qr.hCoeffs()[k],
+                                                          w.scratch.data());
+    out = scratch.rightCols(r - rank);
+  };
+  rotate(*N_, w.NQ, w.N);
+  // C N kept up to date by the same reflectors where that is cheaper than C times the new N
+  // (a wide x, few rows fixed per level); else computed again when a level needs it.
+  cn_valid_ = cn_valid_ && 4 * rank < n_;
+  if (cn_valid_) {
+    rotate(*CN_, w.CNQ, w.CNnext);
+    CN_ = &w.CNnext;
+  }
   N_ = &w.N;
   r_ -= rank;
 }

@@ -67,7 +67,7 @@ bool LeastSquaresActiveSet::solve(const LeastSquaresCost& E, const Eigen::Ref<co
     // y minimises the cost on the face: optimal when no working row pulls the wrong way.
     const int worst = worst_multiplier(E, e, y, lo, hi);
     if (worst < 0) return true;
-    leave(worst);
+    refactor = !leave(G, worst);
   }
   return false;
 }
@@ -81,10 +81,14 @@ bool LeastSquaresActiveSet::join(const Eigen::Ref<const MatrixXd>& G, int row, i
   return updated;
 }
 
-void LeastSquaresActiveSet::leave(int j) {
+bool LeastSquaresActiveSet::leave(const Eigen::Ref<const MatrixXd>& G, int j) {
   side_[working_[j]] = 0;
-  for (; j + 1 < count_; ++j) working_[j] = working_[j + 1];
+  for (int c = j; c + 1 < count_; ++c) working_[c] = working_[c + 1];
   --count_;
+  // The factors without its column (the working rows are in the factors' order).
+  const bool updated = face_.n == count_ + 1 &&
+                       face_.remove(j, [&](int c) { return G.row(working_[c]).transpose(); }, kRankThreshold);
+  return updated;
 }
 
 void LeastSquaresActiveSet::size(int n, int rows, int me) {
@@ -128,7 +132,7 @@ bool LeastSquaresActiveSet::solve_from_last(const LeastSquaresCost& E, const Eig
     // violated joins (all at once cycles).
     const int worst = worst_multiplier(E, e, y, lo, hi);
     if (worst >= 0) {
-      leave(worst);
+      refactor = !leave(G, worst);
     } else {
       int row = -1, row_side = 0;
       double most = 0;

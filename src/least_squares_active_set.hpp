@@ -43,7 +43,8 @@ class LeastSquaresActiveSet {
   /// A row into the working set, at its upper (+1) or lower (−1) bound, the factors updated;
   /// false when they need a new factorisation.
   bool join(const Eigen::Ref<const MatrixXd>& G, int row, int side);
-  void leave(int j);             // the working set's j-th row out
+  /// The working set's j-th row out, the factors updated; false when they need a new one.
+  bool leave(const Eigen::Ref<const MatrixXd>& G, int j);
   void factor_working_set(const Eigen::Ref<const MatrixXd>& G);
   /// The minimum-norm step p to the minimum of ‖E (y + p) − e‖ over the face (G_W p = 0).
   void face_step(const LeastSquaresCost& E, const Eigen::Ref<const VectorXd>& e,

@@ -77,6 +77,35 @@ struct PivotedQr {
     ++n, ++rank;
     return true;
   }
+  /// Removes column j of a factorisation of full column rank (n = rank): the columns after it
+  /// move left and are factored again from the originals (column(c) for their new index c) with
+  /// the reflectors before j kept — a fraction of a new factorisation. False when a column
+  /// turned out dependent (then factor again).
+  template <typename Column>
+  bool remove(int j, const Column& column, double threshold) {
+    if (rank != n || j < 0 || j >= n) return false;
+    --n;
+    for (int c = j; c < n; ++c) {
+      auto col = a.col(c).head(m);
+      col = column(c);
+      for (int k = 0; k < j; ++k)
+        col.segment(k, m - k).applyHouseholderOnTheLeft(a.col(k).segment(k + 1, m - k - 1), tau[k], work.data());
+      perm[c] = c;
+    }
+    rank = j;
+    for (int k = j; k < n; ++k) {
+      const double norm = a.col(k).segment(k, m - k).norm();
+      if (!(norm > threshold * first) || norm == 0.0) return false;
+      double beta = 0;
+      a.col(k).segment(k, m - k).makeHouseholderInPlace(tau[k], beta);
+      a(k, k) = beta;
+      if (k + 1 < n)
+        a.block(k, k + 1, m - k, n - k - 1)
+            .applyHouseholderOnTheLeft(a.col(k).segment(k + 1, m - k - 1), tau[k], work.data());
+      rank = k + 1;
+    }
+    return true;
+  }
   /// v ← Qᵀ v (v of size m).
   void apply_qt(Eigen::Ref<VectorXd> v) const {
     for (int k = 0; k < rank; ++k)

@@ -95,7 +95,7 @@ class HierarchySolver {
     QpProblem qp;
     QpResult result;
     Eigen::ColPivHouseholderQR<MatrixXd> qr;
-    MatrixXd En, Dn, CN, FN, Q, Et, N, NQ;  // N: the null-space basis after this level
+    MatrixXd En, Dn, CN, FN, Q, Et, N, NQ, CNQ, CNnext;  // N: the null-space basis after this level, CNnext: C N
     VectorXd er, hh, g0, center, flat_center, scratch, u, dx, values;
     int rank = 0;  // of En
     bool factored = false;  // En and qr are this tick's
@@ -125,7 +125,9 @@ class HierarchySolver {
   std::string solver_name_;
   std::vector<Work> work_;
   Work eq_work_;  // the hard equalities' decomposition
-  const MatrixXd* N_ = nullptr;  // the current basis (n x r_)
+  const MatrixXd* N_ = nullptr;   // the current basis (n x r_)
+  const MatrixXd* CN_ = nullptr;  // the hard inequality rows in it (C N), when cn_valid_
+  bool cn_valid_ = false;
   MatrixXd identity_;
   int n_ = 0, r_ = 0;
   VectorXd x0_, row_values_, slack_;
