@@ -209,25 +209,29 @@ def _standing_pose(config, frames=()):
 
 
 def _check_gait(config, distance, steps, overrides) -> float:
-    """Plans the crawl from the reference standing pose, so that an infeasible option (a CoM
-    margin the support triangles cannot give, ...) is refused before simulating; the simulated
-    start differs from it by the feet's sinking (mm), not enough to change feasibility.
-    Returns the planned duration (s)."""
+    """Plans the walk (a crawl or a biped's) from the reference standing pose, so that an
+    infeasible option (a CoM margin the support triangles cannot give, ...) is refused before
+    simulating; the simulated start differs from it by the feet's sinking (mm), not enough to
+    change feasibility. Returns the planned duration (s)."""
     import math
 
-    from .gait import CrawlPlanner
-    from .walk import crawl_params
+    from .walk_planning import biped_params, crawl_params, is_biped, make_planner
 
     feet, com = _standing_pose(config)
     nf = len(config.foot_frames)
-    cycles = None if steps is None else math.ceil(steps / nf)
+    distance = None if steps is not None else distance
     try:
-        params = crawl_params(config, distance=None if steps is not None else distance, cycles=cycles,
-                              **overrides).resolved(nf)  # resolved: n_cycles is known before planning
-        if params.n_cycles * params.cycle_duration(nf) > MAX_SIMULATED_SECONDS:
+        if is_biped(config):  # resolved: the length is known before planning
+            bp = biped_params(config, distance=distance, steps=steps, **overrides).resolved()
+            length, what = bp.n_steps * bp.step_duration, f"{bp.n_steps} steps"
+        else:
+            cycles = None if steps is None else math.ceil(steps / nf)
+            cp = crawl_params(config, distance=distance, cycles=cycles, **overrides).resolved(nf)
+            length, what = cp.n_cycles * cp.cycle_duration(nf), f"{cp.n_cycles} gait cycles"
+        if length > MAX_SIMULATED_SECONDS:
             raise ValueError(f"the walk would last more than {MAX_SIMULATED_SECONDS:g} s simulated "
-                             f"({params.n_cycles} gait cycles): shorten --distance / --steps")
-        return CrawlPlanner(config.foot_frames, feet, com, params).duration
+                             f"({what}): shorten --distance / --steps")
+        return make_planner(config, feet, com, distance=distance, steps=steps, **overrides).duration
     except ValueError as e:
         raise UsageError(f"gait of {config.name}: {_describe(e)}") from e
 
@@ -269,9 +273,11 @@ def _prepare(args):
                 raise UsageError(f"--robot {config.name}: {e}") from e
         _standing_pose(config, hand)
     if args.command == "walk":
-        if config.has_soles:
-            raise UsageError(f"--robot {config.name}: the walk is a quadruped crawl; a robot on soles "
-                             "can stand and reach (wbid stand, wbid reach), not walk yet")
+        if config.fixed_base:
+            raise UsageError(f"--robot {config.name}: an arm does not walk (wbid reach --robot {config.name})")
+        if config.has_soles and len(config.foot_frames) != 2:
+            raise UsageError(f"--robot {config.name}: a robot on soles walks on two feet, it has "
+                             f"{len(config.foot_frames)}")
         if args.plot is not None:
             _check_path(args.plot, (".png",), "--plot")
         if args.video is not None:

@@ -40,7 +40,8 @@ def swing_intervals(t: np.ndarray, flags: np.ndarray) -> list[tuple[float, float
 def plot_walk(result, path: str | pathlib.Path, every: int = 5, dpi: int = 110) -> pathlib.Path:
     """Write a 3 x 2 figure of ``result`` (a :class:`wbid.walk.WalkResult`) to ``path``:
 
-    (a) top view: CoM (sim) vs reference over the support polygons of the swing phases, footholds;
+    (a) top view: CoM (sim) vs reference over the support polygons of the swing phases (a crawl's
+    three feet, a biped's stance sole), footholds;
     (b) CoM tracking error (x, y, z) vs time; (c) foot heights, swing phases shaded;
     (d) vertical contact forces from the simulator, each foot's swing shaded in its colour;
     (e) joint torques divided by their limits (±1 = limit); (f) controller step time.
@@ -55,7 +56,7 @@ def plot_walk(result, path: str | pathlib.Path, every: int = 5, dpi: int = 110) 
     fig, axes = plt.subplots(3, 2, figsize=(14, 12))
     summ = result.summary
     fig.suptitle(
-        f"{result.robot} crawl ({result.formulation}, {result.solver}, CoM {result.com_level}): "
+        f"{result.robot} walk ({result.formulation}, {result.solver}, CoM {result.com_level}): "
         f"{summ['distance']:.2f} m in {summ['duration']:.1f} s, CoM err RMS "
         f"{1e3 * summ['com_err_xy_rms']:.1f} mm (xy), max slip {1e3 * summ['foot_slip_max']:.1f} mm, "
         f"QP failures {summ['qp_failures']}" + (", FELL" if summ["fell"] else "")
@@ -65,9 +66,9 @@ def plot_walk(result, path: str | pathlib.Path, every: int = 5, dpi: int = 110) 
     ax = axes[0, 0]
     sf = L["swing_foot"]
     for poly, t0 in zip(L["support"], L["support_t"]):
-        if len(poly) == 3:  # three-leg support (swing phases)
-            k = min(np.searchsorted(t, t0), len(t) - 1)
-            c = colors[int(sf[k]) % len(colors)] if sf[k] >= 0 else "0.5"
+        k = min(np.searchsorted(t, t0), len(t) - 1)
+        if sf[k] >= 0:  # a swing's support (three legs of a crawl, a biped's stance sole)
+            c = colors[int(sf[k]) % len(colors)]
             ax.fill(poly[:, 0], poly[:, 1], color=c, alpha=0.04, lw=0)
             ax.plot(*np.vstack([poly, poly[:1]]).T, color=c, alpha=0.35, lw=0.6)
     ax.plot(L["com_ref"][s, 0], L["com_ref"][s, 1], "k--", lw=1.0, label="CoM reference")
@@ -80,7 +81,7 @@ def plot_walk(result, path: str | pathlib.Path, every: int = 5, dpi: int = 110) 
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title("top view: CoM over the 3-leg support polygons")
+    ax.set_title("top view: CoM over the swings' support polygons")
     ax.legend(fontsize=7, loc="best")
 
     def shade(ax, per_foot=False):

@@ -89,17 +89,29 @@ class ControllerGains:
     # humanoid's swinging arm from tipping it over its soles (kd in 1/s).
     w_momentum: float = 0.0
     kd_momentum: float = 5.0
+    # Upper-body posture (the joints that move no foot: waist, arms, head), at the posture's
+    # gains: 0 = off. A walking humanoid's pelvis and arms drift without it (Talos: the pelvis
+    # pitched 0.5 rad under an upright torso, the arms at their torque limits), while a whole-
+    # body posture strong enough to hold them fights the legs' stepping.
+    w_upper_posture: float = 0.0
+    # A joint whose URDF Coulomb friction is this fraction of its effort limit or more is left to
+    # its friction (not compensated: wbid.walk_controller).
+    friction_lock_ratio: float = 0.5
 
 
 @dataclasses.dataclass(frozen=True)
 class GaitParams:
-    """Static crawl gait defaults (metres, seconds)."""
+    """Gait defaults (metres, seconds): a crawl's (all but double_support_duration) or a biped
+    walk's (step_length, step_height, swing_duration as its single support,
+    double_support_duration, zmp_offset; :mod:`wbid.walk_planning`)."""
 
     step_length: float = 0.1
     step_height: float = 0.07
     swing_duration: float = 0.6
     com_margin: float = 0.03
     com_shift_duration: float = 0.6
+    double_support_duration: float = 0.2
+    zmp_offset: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -138,7 +150,9 @@ class RobotConfig:
         base_height_offset: extra height added to the nominal base height (m), relative to the
             reference configuration with the feet touching the ground.
         controller: task weights and gains.
-        gait: crawl gait defaults.
+        walk_controller: the walk's changes to ``controller`` (a ``[walk_controller]`` table of
+            its fields): :attr:`walk_gains`.
+        gait: gait defaults (a crawl's or a biped walk's).
         checks: pass/fail thresholds of a simulated walk or stand (:mod:`wbid.checks`).
         robots_dir: example-robot-data robots folder the relative paths refer to.
     """
@@ -161,6 +175,7 @@ class RobotConfig:
     friction: float = 0.8
     base_height_offset: float = 0.0
     controller: ControllerGains = dataclasses.field(default_factory=ControllerGains)
+    walk_controller: tuple[tuple[str, float], ...] = ()
     gait: GaitParams = dataclasses.field(default_factory=GaitParams)
     checks: RunChecks = dataclasses.field(default_factory=RunChecks)
     robots_dir: pathlib.Path = dataclasses.field(default_factory=example_robot_data_dir)
@@ -181,6 +196,12 @@ class RobotConfig:
                           extra_frames=self.extra_frames)
 
     @property
+    def walk_gains(self) -> ControllerGains:
+        """The walk's gains: ``controller`` with the ``walk_controller`` changes (e.g. a humanoid
+        walks without the angular momentum damping that steadies its reach)."""
+        return dataclasses.replace(self.controller, **dict(self.walk_controller))
+
+    @property
     def fixed_base(self) -> bool:
         return self.base == "fixed"
 
@@ -198,7 +219,7 @@ def load_config(name_or_path: str | pathlib.Path) -> RobotConfig:
     """Load a robot configuration by bundled name ("hyq", "solo12", "go2") or TOML path.
 
     TOML layout: top-level keys of :class:`RobotConfig` (``foot_frames`` a list) plus optional
-    ``[controller]``, ``[gait]``, ``[checks]``, ``[joints]`` and ``[reference_joints]`` tables;
+    ``[controller]``, ``[walk_controller]``, ``[gait]``, ``[checks]``, ``[joints]`` and ``[reference_joints]`` tables;
     unknown or missing required keys raise ValueError, a ``reference`` the SRDF does not define
     raises KeyError. Every key: docs/robot_configs.md.
     """
@@ -212,6 +233,9 @@ def load_config(name_or_path: str | pathlib.Path) -> RobotConfig:
     with open(path, "rb") as f:
         data = tomllib.load(f)
     controller = ControllerGains(**data.pop("controller", {}))
+    walk_controller = data.pop("walk_controller", {})
+    dataclasses.replace(controller, **walk_controller)  # unknown keys: TypeError now
+    data["walk_controller"] = tuple(sorted((k, float(v)) for k, v in walk_controller.items()))
     gait = GaitParams(**data.pop("gait", {}))
     checks = RunChecks.from_table(data.pop("checks", {}), source=path)  # pass/fail thresholds
     joints = JointOverrides.from_table(data.pop("joints", {}), source=path)

@@ -1,7 +1,8 @@
-"""Static walk (crawl) of a quadruped in MuJoCo with the wbid controller.
+"""A walk in MuJoCo with the wbid controller: a quadruped's static walk (crawl) or a biped's.
 
 :func:`run_walk` runs the simulator loop at the simulator's rate (1 kHz): state from the sim →
-planner (:class:`wbid.gait.CrawlPlanner`) → controller (:class:`WalkController`, in
+planner (:class:`wbid.gait.CrawlPlanner`, or :class:`wbid.gait.BipedPlanner` for two soles:
+:mod:`wbid.walk_planning`) → controller (:class:`WalkController`, in
 :mod:`wbid.walk_controller`) → ``sim.step(tau)``. When the QP fails (``sol.ok`` False) the failure
 is counted and the torques of the previous tick are sent again (zeros if the very first solve
 fails). All metrics of the summary are measured on the *simulator* (MuJoCo's robot CoM, foot
@@ -19,13 +20,13 @@ from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
 
-from .gait import CrawlParams, CrawlPlanner
 from .robots import ControllerGains, RobotConfig, load_config, reference_configuration
 from .stand import _make_sim, fall_reason, run_stand, settled_configuration
 from .walk_controller import GRAVITY, WalkController, joint_damping
 from .walk_log import WalkLog, log_every, walk_log_shapes
 from .walk_loop import CommandPath, com_offset_profile, plant_row, progress_bar, tick_row
-from .walk_metrics import WalkMetrics
+from .walk_metrics import DcmError, WalkMetrics
+from .walk_planning import crawl_params, is_biped, make_planner
 from .walk_results import StandResult, WalkResult, _config_checks, _walk_summary, format_summary
 
 __all__ = [
@@ -78,27 +79,6 @@ def _walk_end(planner, max_time: Optional[float]) -> float:
     return planner.duration if max_time is None else min(planner.duration, float(max_time))
 
 
-def crawl_params(config: RobotConfig, distance: Optional[float] = None, cycles: Optional[int] = None,
-                 **overrides) -> CrawlParams:
-    """Crawl parameters from ``config.gait`` (step_length, step_height, swing_duration,
-    com_margin, com_shift_duration), then ``overrides`` (any CrawlParams field; None values are
-    ignored). ``distance`` (m) or ``cycles`` (gait cycles) sets the length of the walk."""
-    g = config.gait
-    kw: dict[str, Any] = dict(
-        step_length=g.step_length,
-        step_height=g.step_height,
-        swing_duration=g.swing_duration,
-        com_margin=g.com_margin,
-        com_shift_duration=g.com_shift_duration,
-    )
-    kw.update({k: v for k, v in overrides.items() if v is not None})
-    if distance is not None:
-        kw["distance"] = float(distance)
-    elif cycles is not None:
-        kw["n_cycles"] = int(cycles)
-    return CrawlParams(**kw)
-
-
 def run_walk(
     config_name: RobotConfig | str = "hyq",
     distance: Optional[float] = 1.0,
@@ -134,8 +114,11 @@ def run_walk(
     max_log_rows: int = 50_000,
     push_recovery: bool = True,
 ) -> WalkResult:
-    """Simulate a crawl of ``distance`` metres (or ``steps`` foot steps, rounded up to whole
-    gait cycles) straight ahead on flat ground and return the logs and summary.
+    """Simulate a walk of ``distance`` metres (or ``steps`` foot steps; a crawl rounds them up
+    to whole gait cycles) straight ahead (or turning, ``gait_overrides={"yaw_rate": ...}``) on
+    flat ground and return the logs and summary. A robot with two soles walks as a biped
+    (:class:`wbid.gait.BipedPlanner`: ZMP preview control, no push recovery, touchdowns at their
+    planned times), one with point feet crawls (:class:`wbid.gait.CrawlPlanner`).
 
     The loop runs at the simulator's rate (1 kHz by default): q, v from the sim → planner
     reference → :class:`WalkController` → ``sim.step(tau)``. A failed QP is counted in
@@ -151,7 +134,9 @@ def run_walk(
     ``force_regularization``, ``friction_margin``: the controller's weights
     (:class:`WalkController`). ``priorities``: strict priorities between its tasks instead of
     weights (CoM ≻ swing foot ≻ trunk ≻ posture, docs/hierarchy.md).
-    ``gait_overrides``: extra :class:`~wbid.gait.CrawlParams` fields (e.g. com_margin).
+    ``gait_overrides``: extra :class:`~wbid.gait.CrawlParams` (or
+    :class:`~wbid.gait.BipedParams`) fields (e.g. com_margin, double_support_duration).
+    ``gains``: the controller's (default ``config.walk_gains``).
     ``controller_factory(config, urdf_text, **controller_kw)`` makes the controller (default
     :class:`WalkController`; e.g. one with compliant contacts, see :mod:`wbid.soft`).
     ``callback(tick, walk_controller, solution)`` is called after every control step (after
@@ -182,7 +167,8 @@ def run_walk(
         distance (base x displacement, m), planned_distance, duration (s), mean_speed;
         distance_fraction: base displacement along the planned one / the planned one (None
         when the plan does not move);
-        com_err_{xy,3d}_{max,rms}: |MuJoCo CoM − planner reference|;
+        com_err_{xy,3d}_{max,rms}: |MuJoCo CoM − planner reference|; a biped's
+        dcm_err_xy_{max,rms}: the same of the divergent component of motion c + ċ / ω;
         swing_err_max: |swing foot site − swing task reference| over the swings;
         tau_ratio_max: max |τ sent| / effort limit; tau_saturated_fraction: fraction of the
         ticks with some |τ| >= ``checks.torque_saturation`` × its limit;
@@ -211,6 +197,7 @@ def run_walk(
                                  max_time)
     config = load_config(config_name) if isinstance(config_name, str) else config_name
     sim = _make_sim(config, sim)
+    gains = gains if gains is not None else config.walk_gains
     ckw = dict(formulation=formulation, solver=solver, com_level=com_level, gains=gains,
                force_regularization=force_regularization, friction_margin=friction_margin)
     if priorities:  # (only then: a controller_factory need not know the keyword)
@@ -236,15 +223,12 @@ def run_walk(
 
     overrides = dict(step_length=step_length, step_height=step_height, swing_duration=swing_duration)
     overrides.update(gait_overrides or {})
-    cycles = None
-    if steps is not None:
-        distance, cycles = None, max(0, math.ceil(int(steps) / nfeet))
-    params = crawl_params(config, distance=distance, cycles=cycles, **overrides)
-    planner = CrawlPlanner(feet_names, feet0, com0, params)
+    planner = make_planner(config, feet0, com0, distance=distance, steps=steps, **overrides)
     params = planner.params
     from .gait.push_recovery import PushRecovery, controller_state
 
-    recovery = PushRecovery(planner) if push_recovery else None  # detector, step adjustment, re-plan
+    # detector, step adjustment, re-plan (a crawl's: a biped's plan keeps its footsteps)
+    recovery = PushRecovery(planner) if push_recovery and not is_biped(config) else None
 
     # The CoM height target may be offset from the standing one (config.base_height_offset):
     # it is reached smoothly during the initial dwell.
@@ -265,6 +249,7 @@ def run_walk(
     log = WalkLog(n_ticks, shapes, log_every(n_ticks, max_log_rows))
     metrics = WalkMetrics(nfeet, wc.robot.effort_limit, float(config.foot_radius), dt,
                           wc.mass * GRAVITY, _config_checks(config).torque_saturation, n_ticks)
+    dcm = DcmError(planner.omega) if is_biped(config) else None
     support, support_t = [], []
     last_phase = None
     touchdowns = []
@@ -315,6 +300,9 @@ def run_walk(
             sim.step(tau)
             row.update(plant_row(sim, wc.feet))  # the plant at the state the controller used
             metrics.update(**{k: row[k] for k in _METRIC_INPUTS})
+            if dcm is not None:
+                dv = ref.com_vel if dz == 0.0 else ref.com_vel + com_offset(tp)[1]
+                dcm.update(row["com"], sim.com_velocity(), cref, dv)
             if log.due(tick):
                 log.record(**row, base_height=row["base_pos"][2], com_vel=np.array(wc.ctrl.state.com_velocity),
                            solve_time=float(sol.timings.solve))
@@ -351,6 +339,8 @@ def run_walk(
         summary["estimate_drift_fraction"] = err / max(abs(summary["distance"]), 1e-9)
     if recovery is not None:
         summary.update(recovery.summary())
+    if dcm is not None:
+        summary.update(dcm.summary())
     result = WalkResult(
         robot=config.name, formulation=str(formulation), solver=wc.settings.solver, com_level=com_level,
         params=params, feet_names=feet_names, effort_limit=np.array(wc.robot.effort_limit),

@@ -4,10 +4,13 @@
 
 * CoM task (acceleration level :class:`wbid.CoMTask`, or force level :class:`wbid.CoMForceTask`),
 * trunk orientation (:class:`wbid.FrameTask`, Orientation type, yaw follows the gait heading),
-* swing-foot position (:class:`wbid.FrameTask`, Position type) for the swinging foot only,
+* swing-foot position (:class:`wbid.FrameTask`, Position type) for the swinging foot only; a
+  sole's swing task is a Pose (the sole kept flat, its yaw the planner's ``swing_yaw``),
 * posture (:class:`wbid.PostureTask`, the standing configuration, low weight),
 * angular momentum damping (:class:`wbid.MomentumTask`) when the gains' ``w_momentum`` > 0
   (the humanoids': it stays at the CoM's level with priorities),
+* an upper-body posture (:class:`wbid.PostureTask` on the joints that move no foot) when the
+  gains' ``w_upper_posture`` > 0 (a walking humanoid's; the trunk's level with priorities),
 * one :class:`wbid.PointContact` per stance foot, linearised friction cone (inner pyramid,
   μ = ``config.friction``), normal force in ``[0, load · f_nominal]``, and torque limits.
 
@@ -60,6 +63,15 @@ def joint_damping(urdf_text: str, joint_names: Sequence[str]) -> np.ndarray:
     return urdf_joint_dynamics(urdf_text, joint_names, "damping")
 
 
+def _upper_body_joints(urdf_text: str, feet: Sequence[str]) -> list[str]:
+    """The actuated 1-DoF joints that move none of the ``feet`` frames (Pinocchio's supports)."""
+    import pinocchio as pin
+
+    model = pin.buildModelFromXML(urdf_text, pin.JointModelFreeFlyer())
+    legs = {j for f in feet for j in model.supports[model.frames[model.getFrameId(f)].parentJoint]}
+    return [model.names[j] for j in range(2, model.njoints) if j not in legs and model.joints[j].nv == 1]
+
+
 def _formulation(name):
     import wbid
 
@@ -96,7 +108,8 @@ class WalkController:
         relaxation: when the hard QP has no solution, send the relaxed problem's torques
             (:class:`wbid.RelaxationSettings`) instead of the previous ones.
         f_nominal: maximum normal force of a fully loaded foot (N); default m·g.
-        torque_limits: enforce the URDF effort limits in the QP.
+        torque_limits: enforce the URDF effort limits in the QP (less the compensated Coulomb
+            friction, which is added to its torques).
         damping_compensation: add ``D q̇`` (URDF joint damping, see :func:`joint_damping`) to the
             QP torques. The simulator damps the joints, the QP's model does not: uncompensated,
             0.1 N m s/rad on HyQ's light shanks (0.026 kg m²) gives ≈ 5 rad/s² of unmodelled
@@ -187,10 +200,11 @@ class WalkController:
         self.posture_task = wbid.PostureTask(
             self.robot, name="posture", weight=g.w_posture, kp=g.kp_posture, kd=g.kd_posture
         )
+        swing_type = wbid.FrameTaskType.Pose if self.config.has_soles else wbid.FrameTaskType.Position
         self.swing_tasks = {
             f: wbid.FrameTask(
                 self.robot, f, name=f"swing_{f}", weight=g.w_swing,
-                type=wbid.FrameTaskType.Position, kp=g.kp_swing, kd=g.kd_swing,
+                type=swing_type, kp=g.kp_swing, kd=g.kd_swing,
             )
             for f in self.feet
         }
@@ -198,31 +212,44 @@ class WalkController:
         if g.w_momentum > 0:
             self.momentum_task = wbid.MomentumTask(name="momentum", weight=g.w_momentum, kd=g.kd_momentum,
                                                    mask=[0, 0, 0, 1, 1, 1])
+        self.upper_posture_task = None
+        if g.w_upper_posture > 0:
+            self.upper_posture_task = wbid.PostureTask(
+                self.robot, name="upper_posture", weight=g.w_upper_posture,
+                joints=_upper_body_joints(self.urdf_text, self.feet), kp=g.kp_posture, kd=g.kd_posture)
         self.contacts = {f: self._make_contact(f) for f in self.feet}
         self.priorities = bool(priorities)
         if self.priorities:
-            for level, tasks in enumerate(([self.com_task], self.swing_tasks.values(), [self.trunk_task],
-                                           [self.posture_task])):
+            for level, tasks in enumerate(([self.com_task], self.swing_tasks.values(),
+                                           [self.trunk_task, self.upper_posture_task], [self.posture_task])):
                 for task in tasks:
-                    task.priority = level
+                    if task is not None:
+                        task.priority = level
 
         self.effort_limit = np.array(self.robot.effort_limit)
         names = list(self.robot.actuated_joint_names)
         self.damping = joint_damping(self.urdf_text, names) if damping_compensation else np.zeros(len(names))
         friction = joint_friction(self.urdf_text, names)
         self.friction = friction if friction_compensation else np.zeros(len(names))
-        # A joint whose friction takes half its effort limit or more is self-locking (Talos's
-        # grippers: 1 N m of friction, 1 N m of torque): the QP's model cannot move it, and
-        # compensating its dissipation at the limit makes it run away (a gripper drifted to
-        # its stop at 0.5 rad/s). It is left to its friction.
-        locked = friction >= 0.5 * self.effort_limit
+        # A joint whose friction takes a large share of its effort limit (the gains'
+        # friction_lock_ratio, default half) is self-locking (Talos's grippers: 1 N m of friction,
+        # 1 N m of torque): the QP's model cannot move it, and compensating its dissipation at the
+        # limit makes it run away (a gripper drifted to its stop at 0.5 rad/s). It is left to its
+        # friction.
+        locked = friction >= self.gains.friction_lock_ratio * self.effort_limit
         self.damping[locked] = 0.0
         self.friction[locked] = 0.0
+        if torque_limits and np.any(self.friction > 0):
+            # The friction compensation is added to the QP's torques: the QP leaves it the
+            # headroom, so the sum is not clipped at the limit (a clip the QP does not know of).
+            headroom = self.effort_limit - self.friction
+            self.ctrl.torque_limits.set_limits(-headroom, headroom)
         self.friction_eps = float(friction_eps)
         self.friction_lead = float(friction_lead)
         self._swing_offset: dict[str, np.ndarray] = {}
         self.started = False
         self.trunk_rotation0 = np.eye(3)
+        self.foot_rotation0: dict[str, np.ndarray] = {}
         self.heading0 = 0.0
         self.tau_prev = np.zeros(self.robot.na)
         self.failures = 0  # ticks whose hard QP failed (relaxed, damping or no command)
@@ -258,18 +285,22 @@ class WalkController:
         com = np.array(st.com)
         feet = {f: np.array(st.frame_position(i)) for f, i in self.foot_ids.items()}
         self.trunk_rotation0 = np.array(st.frame_rotation(self.trunk_id))
+        self.foot_rotation0 = {f: np.array(st.frame_rotation(i)) for f, i in self.foot_ids.items()}
         self.heading0 = float(heading0)
         for f in self.feet:
             if not ctrl.has_contact(f):
                 ctrl.add_contact(self.contacts[f])
             self.contacts[f].set_normal_force_bounds(0.0, self.f_nominal)
             self.contacts[f].set_reference(feet[f], np.array(st.frame_rotation(self.foot_ids[f])))
-        for task in (self.com_task, self.trunk_task, self.posture_task, self.momentum_task):
+        for task in (self.com_task, self.trunk_task, self.posture_task, self.momentum_task,
+                     self.upper_posture_task):
             if task is not None and not ctrl.has_task(task.name):
                 ctrl.add_task(task)
         self.com_task.set_reference(com, np.zeros(3), np.zeros(3))
         self.trunk_task.set_reference(np.zeros(3), self.trunk_rotation0)
         self.posture_task.set_reference_from_configuration(np.asarray(q if q_posture is None else q_posture))
+        if self.upper_posture_task is not None:
+            self.upper_posture_task.set_reference_from_configuration(np.asarray(q if q_posture is None else q_posture))
         self.started = True
         return com, feet
 
@@ -285,17 +316,19 @@ class WalkController:
         if not self.ctrl.has_task(task.name):
             self.ctrl.add_task(task)
 
-    def touch_down(self, foot: str, position: Optional[np.ndarray] = None, load: float = 0.0) -> None:
+    def touch_down(self, foot: str, position: Optional[np.ndarray] = None, load: float = 0.0,
+                   rotation: Optional[np.ndarray] = None) -> None:
         """Removes the swing task of ``foot`` and adds its contact back (max normal force
-        ``load · f_nominal``); the contact's drift reference is ``position`` (default: where
-        the foot is at the next step)."""
+        ``load · f_nominal``); the contact's drift reference is ``position`` and ``rotation``
+        (a sole's; default: where the foot is at the next step)."""
         name = self.swing_tasks[foot].name
         if self.ctrl.has_task(name):
             self.ctrl.remove_task(name)
         c = self.contacts[foot]
         if not self.ctrl.has_contact(foot):
             if position is not None:
-                c.set_reference(np.asarray(position, dtype=float))
+                R = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
+                c.set_reference(np.asarray(position, dtype=float), R)
             c.set_normal_force_bounds(0.0, max(0.0, load) * self.f_nominal)
             self.ctrl.add_contact(c)
 
@@ -319,8 +352,9 @@ class WalkController:
             if f in ref.stance:
                 if self.in_swing(f) or not self.ctrl.has_contact(f):
                     # drift reference: where the foot is (last state the controller saw)
-                    pos = np.array(self.ctrl.state.frame_position(self.foot_ids[f]))
-                    self.touch_down(f, pos, load=ref.load[f])
+                    st = self.ctrl.state
+                    self.touch_down(f, np.array(st.frame_position(self.foot_ids[f])), load=ref.load[f],
+                                    rotation=np.array(st.frame_rotation(self.foot_ids[f])))
                 self.contacts[f].set_normal_force_bounds(0.0, max(0.0, min(1.0, ref.load[f])) * self.f_nominal)
             else:
                 if not self.in_swing(f):
@@ -333,8 +367,12 @@ class WalkController:
                     )
                 if ref.swing_foot == f and ref.swing_pos is not None:
                     p, v, a = self._swing_reference(f, ref)
-                    z3 = np.zeros(3)
-                    self.swing_tasks[f].set_reference(p, None, np.concatenate([v, z3]), np.concatenate([a, z3]))
+                    R, w, dw = None, np.zeros(3), np.zeros(3)
+                    if self.config.has_soles:  # flat, turning with the planner's yaw
+                        yaw, rate, acc = ref.swing_yaw if ref.swing_yaw is not None else (ref.heading, 0.0, 0.0)
+                        R = _rot_z(yaw - self.heading0) @ self.foot_rotation0[f]
+                        w, dw = np.array([0.0, 0.0, rate]), np.array([0.0, 0.0, acc])
+                    self.swing_tasks[f].set_reference(p, R, np.concatenate([v, w]), np.concatenate([a, dw]))
 
     def _swing_reference(self, foot: str, ref: GaitReference):
         """Planner swing reference plus the lift-off offset (actual foot position at lift-off −

@@ -49,7 +49,7 @@ def tick_row(wc, ref, q_true, com_ref, tau, sol) -> dict:
         swing_foot=feet.index(ref.swing_foot) if ref.swing_foot is not None else -1,
         stance=np.array([f in ref.stance for f in feet]),
         load=np.array([ref.load[f] for f in feet]),
-        ctrl_forces=np.array([cf.get(f, np.zeros(3)) for f in feet]),
+        ctrl_forces=np.array([cf.get(f, np.zeros(3))[:3] for f in feet]),  # a sole's: its wrench's force
         tau=tau, qp_ok=bool(sol.ok), step_time=float(sol.timings.total),
     )
 

@@ -12,7 +12,27 @@ import numpy as np
 
 from . import checks as _checks
 
-__all__ = ["WalkMetrics"]
+__all__ = ["WalkMetrics", "DcmError"]
+
+
+class DcmError:
+    """The horizontal error of the divergent component of motion ξ = c + ċ / ω (a biped walk's:
+    ω = sqrt(g / h) of its plan) against the plan's, accumulated per tick."""
+
+    def __init__(self, omega: float):
+        self.omega = float(omega)
+        self.n, self.max, self.sq = 0, 0.0, 0.0
+
+    def update(self, com, com_vel, com_ref, com_vel_ref) -> None:
+        e = (np.asarray(com)[:2] + np.asarray(com_vel)[:2] / self.omega
+             - np.asarray(com_ref)[:2] - np.asarray(com_vel_ref)[:2] / self.omega)
+        d = float(np.hypot(*e))
+        self.n += 1
+        self.max = max(self.max, d)
+        self.sq += d * d
+
+    def summary(self) -> dict:
+        return {"dcm_err_xy_max": self.max, "dcm_err_xy_rms": float(np.sqrt(self.sq / max(self.n, 1)))}
 
 
 class _Extent:

@@ -103,6 +103,7 @@ class ArmResult(StandResult):
 _UNITS = {
     "distance": "m", "mean_speed": "m/s", "duration": "s", "wall_time": "s",
     "com_err_xy_max": "m", "com_err_xy_rms": "m", "com_err_3d_max": "m", "com_err_3d_rms": "m",
+    "dcm_err_xy_max": "m", "dcm_err_xy_rms": "m",
     "swing_err_max": "m", "foot_slip_max": "m", "contact_slip_max": "m", "step_time_median_us": "µs",
     "step_time_p99_us": "µs", "base_height_min": "m", "base_height_max": "m", "base_z_ptp": "m",
     "base_roll_ptp": "rad", "base_pitch_ptp": "rad",

@@ -149,7 +149,7 @@ BAD_OPTIONS = [
     (["walk", "--distance", "1e6"], "--distance"),  # days of simulation, logs filling the memory
     (["walk", "--steps", "1000000000"], "--steps"),
     (["stand", "--duration", "1e6"], "--duration"),
-    (["walk", "--robot", "talos"], "not walk yet"),  # a humanoid: no biped walk yet
+    (["walk", "--robot", "ur5"], "does not walk"),  # an arm
     (["reach", "--robot", "hyq"], "hand_frames"),
     (["reach", "--robot", "talos", "--hand", "nosuch"], "nosuch"),
     (["reach", "--target", "1", "nan", "0"], "--target"),

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
@@ -10,14 +9,13 @@ __all__ = ["planned_walk"]
 
 
 def planned_walk(spec):
-    """(robot config, CrawlPlanner) of a case of ``spec``, planned from the reference standing
+    """(robot config, planner: a crawl's or a biped's) of a case of ``spec``, planned from the reference standing
     pose (the simulated start is lower by the feet's sinking, a few mm: the timing is the same).
     Raises what the config loader or the planner raise for a bad robot or gait."""
     import pinocchio as pin
 
-    from ..gait import CrawlPlanner
     from ..robots import build_model, load_config, reference_configuration
-    from ..walk import crawl_params
+    from ..walk_planning import make_planner
 
     config = load_config(spec.robot)
     model = build_model(config)
@@ -26,8 +24,5 @@ def planned_walk(spec):
     pin.framesForwardKinematics(model, data, q)
     feet = {f: np.array(data.oMf[model.getFrameId(f)].translation) for f in config.foot_frames}
     com = np.array(pin.centerOfMass(model, data, q))
-    nf = len(config.foot_frames)
-    cycles = None if spec.steps is None else math.ceil(spec.steps / nf)
     distance = None if spec.steps is not None else spec.distance
-    params = crawl_params(config, distance=distance, cycles=cycles, **spec.gait)
-    return config, CrawlPlanner(config.foot_frames, feet, com, params)
+    return config, make_planner(config, feet, com, distance=distance, steps=spec.steps, **spec.gait)

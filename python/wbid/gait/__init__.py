@@ -1,12 +1,15 @@
-"""Pure-numpy static-walk (crawl) gait planning for legged robots.
+"""Pure-numpy gait planning for legged robots: a static walk (crawl), a biped walk.
 
 * :mod:`.trajectories` -- quintic / swing-foot trajectories and force ramps.
 * :mod:`.support` -- support-polygon geometry and safe CoM targets.
 * :mod:`.crawl` -- :class:`CrawlPlanner` producing CoM / swing / load references.
+* :mod:`.biped` -- :class:`BipedPlanner`: footsteps, a ZMP reference, the CoM by preview
+  control (:mod:`.preview_control`), the same references for a biped.
 
 This package depends only on numpy (no compiled ``wbid._wbid``, no mujoco).
 """
 
+from .biped import BipedParams, BipedPhase, BipedPlanner
 from .crawl import PHASE_KINDS, CrawlParams, CrawlPlanner, GaitReference, Phase
 from .support import (
     chebyshev_center,
@@ -19,6 +22,9 @@ from .trajectories import quintic, quintic_profile, smooth_ramp, swing_trajector
 
 __all__ = [
     "PHASE_KINDS",
+    "BipedParams",
+    "BipedPhase",
+    "BipedPlanner",
     "CrawlParams",
     "CrawlPlanner",
     "GaitReference",

@@ -66,7 +66,6 @@ See :meth:`CrawlParams.resolved`.
 
 from __future__ import annotations
 
-import bisect
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -74,6 +73,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from .phased_plan import PhasedPlan
 from .support import chebyshev_center, safe_com_target, support_polygon
 from .trajectories import (
     QUINTIC_MAX_ACC, QuinticSegment, quintic, smooth_ramp, step_down_trajectory, swing_trajectory,
@@ -260,7 +260,9 @@ class GaitReference:
     [0, 1] is meant to scale the maximum normal force of foot ``f``.
     ``foot_targets[f]`` is the foothold ``f`` stands on, or, during its swing,
     the planned touchdown point. ``support_polygon`` is the CCW convex hull
-    (k, 2) of the stance footholds. ``heading*`` is the base yaw reference.
+    (k, 2) of the stance footholds. ``heading*`` is the base yaw reference. ``swing_yaw`` is
+    (yaw, rate, acceleration) of a swinging sole (:class:`~wbid.gait.BipedPlanner`; None for a
+    point foot, whose orientation is free).
     """
 
     t: float
@@ -279,6 +281,7 @@ class GaitReference:
     phase: Phase
     foot_targets: dict
     support_polygon: np.ndarray
+    swing_yaw: Optional[tuple] = None
 
 
 def _rot(angle: float) -> np.ndarray:
@@ -286,7 +289,7 @@ def _rot(angle: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
-class CrawlPlanner:
+class CrawlPlanner(PhasedPlan):
     """Static crawl planner (see module docstring for the gait and rules).
 
     Parameters
@@ -366,34 +369,10 @@ class CrawlPlanner:
 
     # ------------------------------------------------------------------ public
 
-    @property
-    def phases(self) -> list:
-        """The planned phases (a copy of the list; contiguous in time)."""
-        return list(self._phases)
-
-    @property
-    def duration(self) -> float:
-        """End time of the plan [s]."""
-        return self._phases[-1].t1
-
-    @property
-    def final_footholds(self) -> dict:
-        """Footholds at the end of the plan."""
-        return self._copy_feet(self._phases[-1].footholds)
-
     def pose(self, cycle: int) -> tuple[np.ndarray, float]:
         """Reference body pose ``(c_k xy, psi_k)`` at the start of ``cycle``
         (``cycle = n_cycles`` gives the final pose)."""
         return self._c[cycle].copy(), float(self._psi[cycle])
-
-    def phase_at(self, t: float) -> Phase:
-        """Phase active at ``t`` (clamped to the plan; boundaries belong to the
-        later phase)."""
-        return self._phases[self._phase_index(t)]
-
-    def _phase_index(self, t: float) -> int:
-        i = bisect.bisect_right(self._t0s, t) - 1
-        return min(max(i, 0), len(self._phases) - 1)
 
     def reference(self, t: float) -> GaitReference:
         """Reference at time ``t`` (clamped to ``[0, duration]``)."""

@@ -146,6 +146,13 @@ class MujocoSim:
             return 0.0
         return float(self.data.qpos[self.joint_map.base_qpos + 2])
 
+    def com_velocity(self) -> np.ndarray:
+        """The robot's CoM velocity (world, m/s) at the state of the positions and velocities
+        MuJoCo last computed (after :meth:`step`: the state the step started from, like
+        ``subtree_com``)."""
+        mujoco.mj_subtreeVel(self.model, self.data)
+        return self.data.subtree_linvel[self.base_body].copy()
+
     # ------------------------------------------------------------------ feet and contacts
     def foot_positions(self) -> dict[str, np.ndarray]:
         """World position of each foot frame (sphere centre), from the MuJoCo sites."""

@@ -51,7 +51,7 @@ class FrameRenderer:
         if distance is None:  # scale with the robot (not model.stat.extent: ground boxes are huge)
             feet = np.array(list(sim.foot_positions().values()))
             span = max(np.linalg.norm(a - b) for a in feet for b in feet)
-            distance = max(0.5, 2.5 * span)
+            distance = max(0.5, 2.5 * span, 2.5 * sim.base_height())  # a biped: its height
         self.camera.distance = distance
         self.camera.azimuth = azimuth
         self.camera.elevation = elevation

@@ -338,12 +338,12 @@ class SoftWalkController(WalkController):
         self._trunk_pos_task.set_reference(com0)
         self.com_task = self._trunk_pos_task
 
-    def touch_down(self, foot: str, position=None, load: float = 0.0) -> None:
+    def touch_down(self, foot: str, position=None, load: float = 0.0, rotation=None) -> None:
         """As the base class; a compliant contact restarts from ε = max(0, measured) (0 without a
         ground height: the foot just touched) and the measured rate; without a known ground
         height the touchdown height becomes the foot's ground height."""
         was = self.ctrl.has_contact(foot)
-        super().touch_down(foot, position, load)
+        super().touch_down(foot, position, load, rotation)
         if was or not self.compliant:
             return
         if self.contact_model.ground_height is None:

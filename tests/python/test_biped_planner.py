@@ -1,0 +1,145 @@
+"""The biped planner (wbid.gait.BipedPlanner) and its ZMP preview control, against independent
+references: a batch least-squares solve of the same cost, the cart-table's ZMP of the planned CoM,
+the footstep geometry."""
+
+import math
+
+import numpy as np
+import pytest
+
+from wbid.gait import BipedParams, BipedPlanner
+from wbid.gait.preview_control import cart_table, plan_com, preview_gains
+from wbid.gait.support import edge_distances
+
+FEET = {"L": np.array([0.0, 0.085, 0.0]), "R": np.array([0.0, -0.085, 0.0])}
+COM = np.array([0.01, 0.0, 0.87])
+SOLE = (0.2, 0.13)
+
+
+def planner(**kw):
+    return BipedPlanner(["L", "R"], FEET, COM, BipedParams(**kw), sole_size=SOLE)
+
+
+def test_preview_control_is_the_batch_least_squares_optimum():
+    """The preview controller minimises sum Q (zmp - r)^2 + R u^2 over an infinite horizon (its
+    preview plus the tail of a reference that stays); a long batch least squares of the same
+    cost (numpy lstsq, states by the model's powers) must agree on the first part of the
+    horizon, away from the batch's end."""
+    dt, h, r = 0.01, 0.8, 1e-6
+    K = 600
+    t = np.arange(1, K + 1) * dt
+    ref = np.where(t < 1.0, 0.0, np.where(t < 2.0, 0.1, -0.05))
+    plan = plan_com(np.concatenate([[0.0], ref]), np.zeros(3), dt, h, preview_time=2.5, r=r)
+
+    A, B, C = cart_table(dt, h)
+    # zmp_k = C A^k x0 + sum_{j<k} C A^(k-1-j) B u_j, x0 = 0
+    G = np.zeros((K, K))
+    powers = [np.eye(3)]
+    for _ in range(K):
+        powers.append(A @ powers[-1])
+    for k in range(1, K + 1):
+        for j in range(k):
+            G[k - 1, j] = C @ powers[k - 1 - j] @ B
+    M = np.vstack([G, math.sqrt(r) * np.eye(K)])
+    u = np.linalg.lstsq(M, np.concatenate([ref, np.zeros(K)]), rcond=None)[0]
+    n = 250  # 2.5 s of the 6 s batch: the batch's end is 3.5 s away
+    scale = np.max(np.abs(u[:n]))
+    assert np.max(np.abs(plan.u[:n, 0] - u[:n])) < 1e-9 * scale  # 5e-12 measured
+
+
+def test_preview_gains_make_a_stable_closed_loop():
+    A, B, C = cart_table(0.005, 0.87)
+    K, G, _ = preview_gains(A, B, C, 320)
+    assert np.max(np.abs(np.linalg.eigvals(A - np.outer(B, K)))) < 1.0
+    assert abs(G[-1]) < 1e-3 * abs(G[0])  # the preview's weights vanish: its horizon suffices
+
+
+def test_footsteps_alternate_and_end_side_by_side():
+    pl = planner(distance=1.0, step_length=0.2)
+    p = pl.params
+    assert p.n_steps == 6 and p.step_length == pytest.approx(0.2)
+    swings = [ph for ph in pl.phases if ph.kind == "swing"]
+    assert [ph.foot for ph in swings] == ["L", "R", "L", "R", "L", "R"]
+    x = [ph.foot_end[0] for ph in swings]
+    np.testing.assert_allclose(x, [0.2, 0.4, 0.6, 0.8, 1.0, 1.0], atol=1e-12)
+    for ph in swings:  # each foot keeps its lateral offset
+        assert ph.foot_end[1] == pytest.approx(FEET[ph.foot][1])
+        assert ph.duration == pytest.approx(p.single_support_duration)
+    final = pl.final_footholds
+    np.testing.assert_allclose(final["L"][:2], [1.0, 0.085], atol=1e-12)
+    np.testing.assert_allclose(final["R"][:2], [1.0, -0.085], atol=1e-12)
+    assert pl.duration == pytest.approx(p.initial_dwell_duration + 6 * p.step_duration
+                                        + p.double_support_duration + p.final_dwell_duration)
+
+
+def test_turning_footsteps_follow_the_arc():
+    yaw_rate = 0.2
+    pl = planner(n_steps=8, step_length=0.15, yaw_rate=yaw_rate)
+    dpsi = yaw_rate * pl.params.step_duration
+    for ph in (ph for ph in pl.phases if ph.kind == "swing"):
+        k = min(ph.step + 1, pl.n_cycles)
+        c, psi = pl.pose(k)
+        assert psi == pytest.approx(k * dpsi)
+        off = np.array([-math.sin(psi), math.cos(psi)]) * FEET[ph.foot][1]
+        np.testing.assert_allclose(ph.foot_end[:2], c + off, atol=1e-12)
+        assert ph.yaw_end == pytest.approx(psi)
+    # the path's chords: step_length long
+    steps = np.diff([pl.pose(k)[0] for k in range(pl.n_cycles + 1)], axis=0)
+    np.testing.assert_allclose(np.linalg.norm(steps, axis=1), 0.15, atol=1e-12)
+
+
+def test_planned_zmp_stays_on_the_stance_sole_and_the_com_ends_over_the_feet():
+    """The cart-table ZMP of the planned CoM (c - h / g c'') against the support polygon of the
+    soles in stance, at every ms; the plan is C2 (no jump of position, velocity, acceleration)."""
+    pl = planner(distance=1.0)
+    h = COM[2]
+    prev = None
+    margins = []
+    for t in np.arange(0.0, pl.duration, 0.001):
+        ref = pl.reference(t)
+        zmp = ref.com_pos[:2] - h / 9.81 * ref.com_acc[:2]
+        margins.append(np.min(edge_distances(zmp, ref.support_polygon)))
+        state = np.concatenate([ref.com_pos, ref.com_vel, ref.com_acc])
+        if prev is not None:
+            assert np.max(np.abs(state - prev)[:6]) < 2e-3 and np.max(np.abs(state - prev)[6:]) < 0.05
+        prev = state
+        assert ref.com_pos[2] == COM[2]
+    assert min(margins) > 0.05  # of the 0.065 m half width
+    end = pl.reference(pl.duration)
+    assert np.linalg.norm(end.com_pos[:2] - [1.0, 0.0]) < 0.02
+    assert np.linalg.norm(end.com_vel) < 0.01
+
+
+def test_loads_ramp_to_zero_at_lift_off_and_from_zero_at_touchdown():
+    pl = planner(n_steps=4)
+    ds = [ph for ph in pl.phases if ph.kind == "double_support"]
+    eps = 1e-6
+    for ph in ds:
+        start, end = pl.reference(ph.t0 + eps), pl.reference(ph.t1 - eps)
+        if ph.foot is not None:  # lifts at the end of this double support
+            assert start.load[ph.foot] == pytest.approx(1.0) and end.load[ph.foot] < 1e-3
+        if ph.loading is not None:  # landed at its start
+            assert start.load[ph.loading] < 1e-3 and end.load[ph.loading] == pytest.approx(1.0)
+    swing = next(ph for ph in pl.phases if ph.kind == "swing")
+    mid = pl.reference(0.5 * (swing.t0 + swing.t1))
+    assert mid.stance == {"R"} and mid.swing_foot == "L" and mid.load["L"] == 0.0
+    assert mid.swing_pos[2] > 0.04 and mid.swing_yaw[0] == 0.0
+
+
+@pytest.mark.parametrize("kw, message", [
+    (dict(n_steps=1), "n_steps"),
+    (dict(single_support_duration=0.0), "single_support_duration"),
+    (dict(distance=float("inf")), "finite"),
+    (dict(distance=1.0, step_length=0.0), "step_length"),
+    (dict(step_height=-0.1), "step_height"),
+])
+def test_bad_parameters_are_refused(kw, message):
+    with pytest.raises(ValueError, match=message):
+        planner(**kw)
+
+
+def test_two_feet_are_required():
+    with pytest.raises(ValueError, match="two distinct feet"):
+        BipedPlanner(["L"], FEET, COM)
+    with pytest.raises(ValueError, match="misses"):
+        BipedPlanner(["L", "X"], FEET, COM)
