@@ -34,6 +34,7 @@ add_library(wbid SHARED
   src/tasks/joint_selection.cpp
   src/tasks/frame_task.cpp
   src/tasks/com_task.cpp
+  src/tasks/cop_task.cpp
   src/tasks/momentum_task.cpp
   src/tasks/regularization_tasks.cpp
   src/tasks/friction_margin.cpp

@@ -224,8 +224,33 @@ void Controller::update(RefConstVector q, RefConstVector v) {
   updated_ = false;
   const auto t0 = Clock::now();
   state_.update(q, v);
+  for (const ExternalWrench& e : external_wrenches_) {
+    state_.frame_jacobian(e.frame, Axes::World, external_jacobian_);
+    external_force_.noalias() = external_jacobian_.transpose() * e.wrench;
+    state_.subtract_from_bias(external_force_);
+  }
   update_time_ = micros(t0, Clock::now());
   updated_ = true;
+}
+
+void Controller::set_external_wrench(const std::string& frame, const Vector6d& wrench) {
+  const int id = robot_.frame_id(frame);  // throws for an unknown frame
+  check_finite("external wrench", wrench);
+  external_jacobian_.resize(6, robot_.nv());
+  external_force_.resize(robot_.nv());
+  for (ExternalWrench& e : external_wrenches_)
+    if (e.frame == id) {
+      e.wrench = wrench;
+      return;
+    }
+  external_wrenches_.push_back({id, wrench});
+}
+
+Vector6d Controller::external_wrench(const std::string& frame) const {
+  const int id = robot_.frame_id(frame);
+  for (const ExternalWrench& e : external_wrenches_)
+    if (e.frame == id) return e.wrench;
+  return Vector6d::Zero();
 }
 
 Solution& Controller::fail(Workspace& ws, SolveStatus status, const std::string& message) {

@@ -335,6 +335,15 @@ void bind_controller(nb::module_& m) {
                    "Names of the active contacts, in the order of their force variables in f.")
       .def("add_constraint", &Controller::add_constraint, "constraint"_a,
            "Adds a hard Constraint (ValueError for a duplicate name).")
+      .def("set_external_wrench", &Controller::set_external_wrench, "frame"_a, "wrench"_a,
+           "A measured external wrench [force; moment] (6: N, N m; world axes at the frame's "
+           "origin) on the frame joins the dynamics from the next update: M qdd + h = S^T tau + "
+           "Jc^T f + J_frame^T w. Setting a frame's wrench again replaces it; ValueError for an "
+           "unknown frame or a non-finite wrench.")
+      .def("clear_external_wrenches", &Controller::clear_external_wrenches,
+           "Removes every external wrench (from the next update).")
+      .def("external_wrench", &Controller::external_wrench, "frame"_a,
+           "The wrench set on the frame (6; zero if none).")
       .def_prop_ro("torque_limits", &Controller::torque_limits, nb::rv_policy::reference_internal,
                    "The built-in TorqueLimits constraint (enabled by settings.torque_limits).")
       .def_prop_ro("joint_limits", &Controller::joint_limits, nb::rv_policy::reference_internal,

@@ -106,6 +106,18 @@ void bind_tasks(nb::module_& m) {
       .def_prop_ro("matrix", &CoMRegionTask::matrix, nb::rv_policy::copy, "The half-planes' normals A (k x 2).")
       .def_prop_ro("bounds", &CoMRegionTask::bounds, nb::rv_policy::copy, "The half-planes' offsets b (k, m).")
       .def_prop_ro("dt", &CoMRegionTask::dt, "Horizon (s) at which the region holds.");
+  nb::class_<CapturePointRegionTask, CoMRegionTask>(
+      m, "CapturePointRegionTask",
+      "The capture point xi = c + cd / omega kept in a convex region at the horizon dt: "
+      "A (xi + dt xid)_xy <= b, xid = cd + cdd / omega (e.g. the support polygon: the robot can stop "
+      "over its feet without a step); an inequality task.")
+      .def(nb::init<std::string, const Eigen::Ref<const MatrixXd>&, const Eigen::Ref<const VectorXd>&, double,
+                    double, double>(),
+           "name"_a, "A"_a, "b"_a, "omega"_a, "dt"_a = 0.05, "weight"_a = 1.0,
+           "A: k x 2 half-plane normals (world x, y), b: their k offsets (m); omega: sqrt(g / h) of "
+           "the linear inverted pendulum (1/s, > 0); dt: the horizon (s).")
+      .def_prop_rw("omega", &CapturePointRegionTask::omega, &CapturePointRegionTask::set_omega,
+                   "sqrt(g / h) (1/s, > 0): the capture point is c + cd / omega.");
 
   nb::class_<TrackingTask, Task>(
       m, "TrackingTask",
@@ -187,6 +199,44 @@ void bind_tasks(nb::module_& m) {
                    "Desired rotation of the frame (3 x 3, frame to world).")
       .def_prop_ro("error", &FrameTask::error, nb::rv_policy::copy, "Last error [e_lin; e_ang] in the task's axes.");
 
+  nb::class_<RelativeFrameTask, TrackingTask>(
+      m, "RelativeFrameTask",
+      "Frame a's placement relative to frame b (e.g. two hands holding one object), world axes: "
+      "(J_a - J_b) qdd + (Jdot_a - Jdot_b) qd = xdd_ref; errors d_des - (p_a - p_b) and "
+      "log(R_b R_des R_a^T) (R_des: a's rotation in b's frame); rows [linear; angular] (Pose), "
+      "linear (Position) or angular (Orientation).")
+      .def(
+          "__init__",
+          [](RelativeFrameTask* self, const RobotModel& robot, const std::string& frame_a,
+             const std::string& frame_b, const std::string& name, double weight, FrameTaskType type,
+             nb::handle kp, nb::handle kd) {
+            new (self) RelativeFrameTask(robot, frame_a, frame_b, name, weight, type);
+            init_gains(*self, kp, kd);
+          },
+          "robot"_a, "frame_a"_a, "frame_b"_a, "name"_a = "", "weight"_a = 1.0,
+          "type"_a = FrameTaskType::Position, "kp"_a = nb::none(), "kd"_a = nb::none(),
+          "name defaults to 'frame_a-frame_b'; kp, kd: a float or one per row (default 0). Without "
+          "a reference it holds the frames' relative placement at its first compute.")
+      .def(
+          "set_reference",
+          [](RelativeFrameTask& t, const Vector3d& d, nb::handle R, nb::handle vel, nb::handle acc) {
+            const Matrix3d rot = R.is_none() ? t.rotation_reference() : cast_or_raise<Matrix3d>(R, "rotation", "a 3x3 matrix");
+            const Vector6d v = vel.is_none() ? Vector6d::Zero() : cast_or_raise<Vector6d>(vel, "velocity", "6 floats");
+            const Vector6d a = acc.is_none() ? Vector6d::Zero() : cast_or_raise<Vector6d>(acc, "acceleration", "6 floats");
+            t.set_reference(d, rot, v, a);
+          },
+          "offset"_a, "rotation"_a = nb::none(), "velocity"_a = nb::none(), "acceleration"_a = nb::none(),
+          "Desired p_a - p_b (world axes, m) and R_b^T R_a (default: the current reference); relative "
+          "velocity / acceleration 6-vectors [linear; angular], world axes (default 0).")
+      .def_prop_ro("frame_a", &RelativeFrameTask::frame_a, "Index of frame a in the model.")
+      .def_prop_ro("frame_b", &RelativeFrameTask::frame_b, "Index of frame b in the model.")
+      .def_prop_ro("offset_reference", &RelativeFrameTask::offset_reference, nb::rv_policy::copy,
+                   "Desired p_a - p_b (world axes, m).")
+      .def_prop_ro("rotation_reference", &RelativeFrameTask::rotation_reference, nb::rv_policy::copy,
+                   "Desired R_b^T R_a (3 x 3).")
+      .def_prop_ro("error", &RelativeFrameTask::error, nb::rv_policy::copy,
+                   "Last error [e_lin; e_ang] (world axes).");
+
   nb::class_<CoMTaskBase, TrackingTask>(m, "CoMTaskBase",
                                        "Base of CoMTask and CoMForceTask: the CoM reference and "
                                        "error (world axes).")
@@ -253,6 +303,18 @@ void bind_tasks(nb::module_& m) {
       .def("set_reference", &ContactForceTask::set_reference, "force"_a,
            "Desired net force (3, N) or wrench (6, [N; N m], world axes at the contact frame); "
            "default 0.");
+  nb::class_<CoPTask, Task>(
+      m, "CoPTask",
+      "A sole's centre of pressure at a point of the sole: the moments of its contact's wrench about "
+      "that point vanish, tau_x - p_y f_z = 0 and tau_y + p_x f_z = 0 (sole frame, N m): rows linear "
+      "in its forces, zero for an unloaded sole.")
+      .def(nb::init<std::string, std::string, double>(), "contact"_a, "name"_a = "", "weight"_a = 1.0,
+           "contact: a surface contact's name; name defaults to 'cop:' and the contact's name; the "
+           "reference is the sole's centre until set_reference.")
+      .def("set_reference", &CoPTask::set_reference, "cop"_a,
+           "Desired CoP (2, m) in the contact frame's x, y (the sole's plane).")
+      .def_prop_ro("reference", &CoPTask::reference, nb::rv_policy::copy, "Desired CoP (2, m, sole frame).")
+      .def_prop_ro("contact", &CoPTask::contact, "The contact's name.");
   nb::class_<TorqueTask, Task>(m, "TorqueTask", "||tau - tau_des||^2 (tau_des = 0 by default).")
       .def(nb::init<int, std::string, double>(), "na"_a, "name"_a = "torque", "weight"_a = 1e-4,
            "na: the robot's number of actuated joints (RobotModel.na).")

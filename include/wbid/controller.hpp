@@ -122,6 +122,15 @@ class Controller {
   const ContactSet& contacts() const { return contacts_; }
 
   void add_constraint(std::shared_ptr<Constraint> constraint);
+  /// A measured external wrench w = [force; moment] (N, N m; world axes at the frame's origin) on
+  /// `frame` joins the dynamics from the next update: M q̈ + h = Sᵀτ + J_cᵀ f + J_frameᵀ w (e.g. a
+  /// load a hand carries, a push a force sensor reads). Setting a frame's wrench again replaces
+  /// it. Throws std::invalid_argument for an unknown frame or a non-finite wrench.
+  void set_external_wrench(const std::string& frame, const Vector6d& wrench);
+  /// Removes every external wrench.
+  void clear_external_wrenches() { external_wrenches_.clear(); }
+  /// The wrench set on `frame` (zero if none).
+  Vector6d external_wrench(const std::string& frame) const;
   TorqueLimits& torque_limits() { return *torque_limits_; }
   JointLimits& joint_limits() { return *joint_limits_; }
   ForceRegularization& force_regularization() { return *force_regularization_; }
@@ -205,6 +214,13 @@ class Controller {
   const Solution* solution_ = &no_solution_;
   double update_time_ = 0;
   bool updated_ = false;
+  struct ExternalWrench {
+    int frame;
+    Vector6d wrench;
+  };
+  std::vector<ExternalWrench> external_wrenches_;
+  MatrixXd external_jacobian_;     // 6 x nv
+  VectorXd external_force_;        // nv: J_frameᵀ w
   bool input_error_ = false;  // the last solve_in failed on the user's numbers (not relaxable)
   std::vector<int> task_level_, level_priority_;  // per task in tasks_; per level
   int num_levels_ = 0;

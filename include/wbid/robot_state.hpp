@@ -30,6 +30,9 @@ class RobotState {
   /// Joint-space inertia matrix (symmetric, nv x nv) and nonlinear effects h = C(q,v) v + g(q).
   const MatrixXd& M() const;
   const VectorXd& h() const { return h_; }
+  /// h −= g: a known generalized force g (an external wrench's Jᵀ w) joins the dynamics
+  /// M q̈ + h = Sᵀτ + J_cᵀ f + g until the next update (Controller::set_external_wrench).
+  void subtract_from_bias(const Eigen::Ref<const VectorXd>& g) { h_ -= g; }
 
   /// World position and rotation (frame -> world) of a frame.
   Vector3d frame_position(int frame) const;

@@ -14,6 +14,7 @@
 #include "wbid/robot_state.hpp"
 #include "wbid/solvers/qp_solver.hpp"
 #include "wbid/tasks/com_task.hpp"
+#include "wbid/tasks/cop_task.hpp"
 #include "wbid/tasks/momentum_task.hpp"
 #include "wbid/tasks/frame_task.hpp"
 #include "wbid/tasks/friction_margin.hpp"

@@ -1,6 +1,8 @@
 #include "wbid/tasks/frame_task.hpp"
 
 #include <Eigen/Geometry>
+#include <stdexcept>
+#include <string>
 
 namespace wbid {
 
@@ -12,6 +14,16 @@ int first_row(FrameTaskType type) { return type == FrameTaskType::Orientation ? 
 Vector3d log3(const Matrix3d& R) {
   const Eigen::AngleAxisd aa(R);
   return aa.angle() * aa.axis();
+}
+
+void check_reference(const Vector3d& position, const Matrix3d& rotation, const Vector6d& velocity,
+                     const Vector6d& acceleration) {
+  check_finite("frame reference position", position);
+  check_finite("frame reference velocity", velocity);
+  check_finite("frame reference acceleration", acceleration);
+  if (!rotation.allFinite() || (rotation.transpose() * rotation - Matrix3d::Identity()).norm() > 1e-6 ||
+      rotation.determinant() < 0)
+    throw std::invalid_argument("wbid: frame reference rotation is not a rotation matrix");
 }
 }  // namespace
 
@@ -31,12 +43,7 @@ void FrameTask::set_reference(const Vector3d& position, const Matrix3d& rotation
 
 void FrameTask::set_reference(const Vector3d& position, const Matrix3d& rotation,
                               const Vector6d& velocity, const Vector6d& acceleration) {
-  check_finite("frame reference position", position);
-  check_finite("frame reference velocity", velocity);
-  check_finite("frame reference acceleration", acceleration);
-  if (!rotation.allFinite() || (rotation.transpose() * rotation - Matrix3d::Identity()).norm() > 1e-6 ||
-      rotation.determinant() < 0)
-    throw std::invalid_argument("wbid: frame reference rotation is not a rotation matrix");
+  check_reference(position, rotation, velocity, acceleration);
   p_des_ = position;
   R_des_ = rotation;
   v_des_ = velocity;
@@ -71,6 +78,62 @@ void FrameTask::compute(const RobotState& state, const ContactSet&, LinearRows& 
   rows.resize(dim_, state.robot().nv(), 0, 0);
   rows.A_qdd = J_.middleRows(r0, dim_);
   const Vector6d velocity_error = v_des_ - velocity;  // fixed size: no temporary on the heap
+  pd_reference(error_.segment(r0, dim_), velocity_error.segment(r0, dim_), a_des_.segment(r0, dim_),
+               rows.lower);
+  rows.lower -= drift.segment(r0, dim_);
+  rows.upper = rows.lower;
+  apply_mask(rows);
+}
+
+RelativeFrameTask::RelativeFrameTask(const RobotModel& robot, const std::string& frame_a,
+                                     const std::string& frame_b, std::string name, double weight,
+                                     FrameTaskType type)
+    : TrackingTask(name.empty() ? frame_a + "-" + frame_b : std::move(name), weight, task_dim(type)),
+      frame_a_(robot.frame_id(frame_a)),
+      frame_b_(robot.frame_id(frame_b)),
+      type_(type),
+      Ja_(MatrixXd::Zero(6, robot.nv())),
+      Jb_(MatrixXd::Zero(6, robot.nv())) {
+  if (frame_a_ == frame_b_)
+    throw std::invalid_argument("wbid: relative frame task '" + this->name() + "' needs two different frames");
+  bind_robot(robot);
+}
+
+void RelativeFrameTask::set_reference(const Vector3d& offset, const Matrix3d& rotation) {
+  set_reference(offset, rotation, Vector6d::Zero(), Vector6d::Zero());
+}
+
+void RelativeFrameTask::set_reference(const Vector3d& offset, const Matrix3d& rotation, const Vector6d& velocity,
+                                      const Vector6d& acceleration) {
+  check_reference(offset, rotation, velocity, acceleration);
+  d_des_ = offset;
+  R_des_ = rotation;
+  v_des_ = velocity;
+  a_des_ = acceleration;
+  has_reference_ = true;
+}
+
+void RelativeFrameTask::compute(const RobotState& state, const ContactSet&, LinearRows& rows) {
+  const Matrix3d Ra = state.frame_rotation(frame_a_), Rb = state.frame_rotation(frame_b_);
+  const Vector3d d = state.frame_position(frame_a_) - state.frame_position(frame_b_);
+  if (!has_reference_) {  // hold the relative placement
+    d_des_ = d;
+    R_des_ = Rb.transpose() * Ra;
+    has_reference_ = true;
+  }
+  state.frame_jacobian(frame_a_, Axes::World, Ja_);
+  state.frame_jacobian(frame_b_, Axes::World, Jb_);
+  const Vector6d velocity = state.frame_velocity(frame_a_, Axes::World) - state.frame_velocity(frame_b_, Axes::World);
+  const Vector6d drift = state.frame_drift(frame_a_, Axes::World) - state.frame_drift(frame_b_, Axes::World);
+  error_.head<3>() = d_des_ - d;
+  error_.tail<3>() = log3(Rb * R_des_ * Ra.transpose());
+  if (type_ == FrameTaskType::Position) error_.tail<3>().setZero();
+  if (type_ == FrameTaskType::Orientation) error_.head<3>().setZero();
+
+  const int r0 = first_row(type_);
+  rows.resize(dim_, state.robot().nv(), 0, 0);
+  rows.A_qdd = Ja_.middleRows(r0, dim_) - Jb_.middleRows(r0, dim_);
+  const Vector6d velocity_error = v_des_ - velocity;
   pd_reference(error_.segment(r0, dim_), velocity_error.segment(r0, dim_), a_des_.segment(r0, dim_),
                rows.lower);
   rows.lower -= drift.segment(r0, dim_);

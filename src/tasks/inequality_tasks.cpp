@@ -106,4 +106,29 @@ void CoMRegionTask::compute(const RobotState& state, const ContactSet&, LinearRo
   rows.lower.setConstant(-kInfinity);
 }
 
+CapturePointRegionTask::CapturePointRegionTask(std::string name, const Eigen::Ref<const MatrixXd>& A,
+                                               const Eigen::Ref<const VectorXd>& b, double omega, double dt,
+                                               double weight)
+    : CoMRegionTask(std::move(name), A, b, dt, weight), omega_(1.0) {
+  set_omega(omega);
+}
+
+void CapturePointRegionTask::set_omega(double omega) {
+  if (!(omega > 0) || !std::isfinite(omega))
+    throw std::invalid_argument("wbid: CapturePointRegionTask '" + name() + "': omega must be > 0 (1/s)");
+  omega_ = omega;
+}
+
+void CapturePointRegionTask::compute(const RobotState& state, const ContactSet&, LinearRows& rows) {
+  // a (ξ + dt (ċ + (J q̈ + J̇ q̇) / ω)) <= b, ξ = c + ċ / ω  ⇔
+  // (dt / ω) a J q̈ <= b − a (c + (1 / ω + dt) ċ + (dt / ω) J̇ q̇).
+  const double s = dt() / omega_;
+  rows.resize(dim(), state.robot().nv(), 0, 0);
+  rows.A_qdd.noalias() = s * matrix() * state.com_jacobian().topRows<2>();
+  const Eigen::Vector2d drift =
+      (state.com() + (1.0 / omega_ + dt()) * state.com_velocity() + s * state.com_drift()).head<2>();
+  rows.upper = bounds() - matrix() * drift;
+  rows.lower.setConstant(-kInfinity);
+}
+
 }  // namespace wbid

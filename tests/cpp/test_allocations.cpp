@@ -198,7 +198,8 @@ TEST_P(Allocations, HyqHierarchyWithATolerance) {  // the levels' equality rows 
 
 TEST_P(Allocations, TalosStandingAllocatesNothing) {
   // Soles (6-row legs), upper-body accelerations eliminated by the Schur reduction, limits that
-  // start and stop binding.
+  // start and stop binding; the humanoid tasks: a sole's CoP, the hands' relative placement, a
+  // measured wrench on a hand.
   RobotModel robot = load("/talos_data/robots/talos_reduced.urdf", "/talos_data/srdf/talos.srdf");
   CoMPostureController setup(robot, GetParam(), 50.0, 14.0, "half_sitting");
   Controller& controller = setup.controller;
@@ -207,6 +208,14 @@ TEST_P(Allocations, TalosStandingAllocatesNothing) {
   const Vector3d& c0 = setup.c0;
   for (const char* sole : {"left_sole_link", "right_sole_link"})
     controller.add_contact(std::make_shared<SurfaceContact>(robot, sole, 0.2, 0.1));
+  auto cop = std::make_shared<CoPTask>("left_sole_link", "cop", 1e-3);
+  cop->set_reference(Eigen::Vector2d(0.02, 0.0));
+  controller.add_task(cop);
+  controller.add_task(std::make_shared<RelativeFrameTask>(robot, "arm_left_7_link", "arm_right_7_link", "hands",
+                                                          0.1, FrameTaskType::Pose));
+  Vector6d pull;
+  pull << 10.0, 0.0, 20.0, 0.0, 0.0, 0.0;
+  controller.set_external_wrench("arm_left_7_link", pull);
   auto tick = [&](int k) {
     com.set_reference(c0 + Vector3d(0, 0.02 * std::sin(0.01 * k), 0));
     const Solution& sol = controller.step(q, v);

@@ -44,4 +44,38 @@ class FrameTask : public TrackingTask {
   bool has_reference_ = false;
 };
 
+/// RelativeFrameTask: frame a's placement relative to frame b (e.g. two hands holding one
+/// object), world axes: (J_a − J_b) q̈ + (J̇_a − J̇_b) q̇ = ẍ_ref, the errors e = d_des − (p_a − p_b)
+/// (position) and e = log(R_b R_des R_aᵀ) (orientation: R_des is a's rotation in b's frame).
+/// Rows [linear; angular] as FrameTask's.
+class RelativeFrameTask : public TrackingTask {
+ public:
+  RelativeFrameTask(const RobotModel& robot, const std::string& frame_a, const std::string& frame_b,
+                    std::string name = "", double weight = 1.0, FrameTaskType type = FrameTaskType::Position);
+  /// Desired p_a − p_b (world axes, m) and R_bᵀ R_a; relative velocity and acceleration
+  /// ([linear; angular], world axes) default 0. Without a reference the task holds the frames'
+  /// relative placement at its first compute.
+  void set_reference(const Vector3d& offset, const Matrix3d& rotation = Matrix3d::Identity());
+  void set_reference(const Vector3d& offset, const Matrix3d& rotation, const Vector6d& velocity,
+                     const Vector6d& acceleration);
+  int frame_a() const { return frame_a_; }
+  int frame_b() const { return frame_b_; }
+  FrameTaskType type() const { return type_; }
+  const Vector3d& offset_reference() const { return d_des_; }
+  const Matrix3d& rotation_reference() const { return R_des_; }
+  /// Last computed error [e_lin; e_ang] (world axes; the unused part is 0).
+  const Vector6d& error() const { return error_; }
+
+  void compute(const RobotState& state, const ContactSet& contacts, LinearRows& rows) override;
+
+ private:
+  int frame_a_, frame_b_;
+  FrameTaskType type_;
+  Vector3d d_des_ = Vector3d::Zero();
+  Matrix3d R_des_ = Matrix3d::Identity();
+  Vector6d v_des_ = Vector6d::Zero(), a_des_ = Vector6d::Zero(), error_ = Vector6d::Zero();
+  MatrixXd Ja_, Jb_;
+  bool has_reference_ = false;
+};
+
 }  // namespace wbid

@@ -78,6 +78,23 @@ class CoMRegionTask : public Task {
   double dt_;
 };
 
+/// The capture point (divergent component of motion) ξ = c + ċ / ω kept inside a convex region
+/// at the horizon dt: A (ξ + dt ξ̇)_xy <= b with ξ̇ = ċ + c̈ / ω (ω = sqrt(g / h) of the linear
+/// inverted pendulum), e.g. the support polygon: while ξ is inside it the robot can stop over its
+/// feet without a step. A band on c̈ = J_c q̈ + J̇_c q̇, like CoMRegionTask's.
+class CapturePointRegionTask : public CoMRegionTask {
+ public:
+  /// Throws std::invalid_argument unless omega > 0 (1/s), dt > 0 (s), A k x 2 and b of size k.
+  CapturePointRegionTask(std::string name, const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const VectorXd>& b,
+                         double omega, double dt = 0.05, double weight = 1.0);
+  double omega() const { return omega_; }
+  void set_omega(double omega);
+  void compute(const RobotState& state, const ContactSet& contacts, LinearRows& rows) override;
+
+ private:
+  double omega_;
+};
+
 /// Throws std::invalid_argument unless lower and upper have size n, no NaN, lower <= upper.
 void check_band(const std::string& owner, Eigen::Index n, const Eigen::Ref<const VectorXd>& lower,
                 const Eigen::Ref<const VectorXd>& upper);
