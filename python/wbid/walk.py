@@ -117,8 +117,9 @@ def run_walk(
     """Simulate a walk of ``distance`` metres (or ``steps`` foot steps; a crawl rounds them up
     to whole gait cycles) straight ahead (or turning, ``gait_overrides={"yaw_rate": ...}``) on
     flat ground and return the logs and summary. A robot with two soles walks as a biped
-    (:class:`wbid.gait.BipedPlanner`: ZMP preview control, no push recovery, touchdowns at their
-    planned times), one with point feet crawls (:class:`wbid.gait.CrawlPlanner`).
+    (:class:`wbid.gait.BipedPlanner`: ZMP preview control, touchdowns at their planned times, a
+    recovery step in double support: :mod:`wbid.gait.biped_push_recovery`), one with point feet
+    crawls (:class:`wbid.gait.CrawlPlanner`).
 
     The loop runs at the simulator's rate (1 kHz by default): q, v from the sim → planner
     reference → :class:`WalkController` → ``sim.step(tau)``. A failed QP is counted in
@@ -157,8 +158,9 @@ def run_walk(
     the estimated base position against the simulator's at the end) and estimate_drift_fraction
     (that over the distance walked). ``max_time`` (s): stop the walk there (not a fall).
     ``push_recovery``: detect a push from the controller's CoM state (capture point) and step /
-    re-plan (:mod:`wbid.gait.push_recovery`; summary ``push_reactions``, ``push_steps``,
-    ``push_step_shift_max``, ``push_reaction_times``, ``push_xi_error_max``).
+    re-plan (:mod:`wbid.gait.push_recovery`, a biped's :mod:`wbid.gait.biped_push_recovery`;
+    summary ``push_reactions``, ``push_steps``, ``push_step_shift_max``, ``push_reaction_times``,
+    ``push_xi_error_max``).
     ``max_log_rows``: the logs keep every tick up to this many ticks, else every k-th tick (the
     summary is measured at every tick whatever k: :mod:`wbid.walk_metrics`), so a 10 m walk's
     logs stay ≈ 40 MB.
@@ -227,8 +229,11 @@ def run_walk(
     params = planner.params
     from .gait.push_recovery import PushRecovery, controller_state
 
-    # detector, step adjustment, re-plan (a crawl's: a biped's plan keeps its footsteps)
-    recovery = PushRecovery(planner) if push_recovery and not is_biped(config) else None
+    recovery = None  # detector, step adjustment, re-plan
+    if push_recovery:
+        from .gait.biped_push_recovery import BipedPushRecovery
+
+        recovery = BipedPushRecovery(planner) if is_biped(config) else PushRecovery(planner)
 
     # The CoM height target may be offset from the standing one (config.base_height_offset):
     # it is reached smoothly during the initial dwell.

@@ -143,3 +143,55 @@ def test_two_feet_are_required():
         BipedPlanner(["L"], FEET, COM)
     with pytest.raises(ValueError, match="misses"):
         BipedPlanner(["L", "X"], FEET, COM)
+
+
+def test_recover_replans_from_the_measured_state_and_steps():
+    """A re-plan at 1.0 s (standing) from a CoM moving at 0.3 m/s: the new CoM reference starts
+    at the measured position and velocity, the stepping foot lands on the given foothold at the
+    end of its swing, the plan ends standing over the new feet; earlier times keep the old plan."""
+    pl = planner(n_steps=0)
+    before = pl.reference(0.5)
+    com, vel = np.array([0.03, 0.01, COM[2]]), np.array([0.3, 0.05, 0.0])
+    foothold = np.array([0.25, 0.085, 0.0])
+    pl.recover(1.0, com, vel, "L", foothold, double_support=0.1, single_support=0.35)
+    start = pl.reference(1.0)
+    np.testing.assert_allclose(start.com_pos[:2], com[:2], atol=1e-12)
+    np.testing.assert_allclose(start.com_vel[:2], vel[:2], atol=1e-12)
+    np.testing.assert_allclose(pl.reference(0.5).com_pos, before.com_pos, atol=1e-15)
+    swing = next(ph for ph in pl.phases if ph.kind == "swing")
+    assert swing.foot == "L" and swing.t0 == pytest.approx(1.1) and swing.duration == pytest.approx(0.35)
+    land = pl.reference(swing.t1 - 1e-9)
+    np.testing.assert_allclose(land.swing_pos, foothold, atol=1e-6)
+    end = pl.reference(pl.duration)
+    np.testing.assert_allclose(end.com_pos[:2], [0.125 + COM[0], 0.0], atol=0.02)
+    assert np.linalg.norm(end.com_vel) < 0.01
+    with pytest.raises(ValueError, match="both feet"):
+        pl.recover(0.5 * (swing.t0 + swing.t1), com, vel, "L", foothold)
+
+
+def test_push_recovery_steps_ahead_and_never_crosses_the_legs():
+    from wbid.gait.biped_push_recovery import BipedPushRecovery
+
+    pl = planner(n_steps=0)
+    rec = BipedPushRecovery(pl)
+    ref = pl.reference(1.0)
+    w = pl.omega
+    # ξ 0.15 m ahead and a little left of the stance (right) foot
+    xi = np.array([0.15, 0.02])
+    foot = rec.stepping_foot(xi, ref)
+    assert foot == "L"
+    com = np.array([0.0, 0.0, COM[2]])
+    out = rec.update(1.0, ref, com, np.append((xi - com[:2]) * w, 0.0), {})
+    assert out is not None and rec.summary()["push_steps"] == 1
+    swing = next(ph for ph in pl.phases if ph.kind == "swing")
+    p = rec.params
+    ahead = (0.15 - FEET["R"][0]) * math.exp(w * (p.double_support + p.single_support))
+    assert ahead > p.max_step  # the pendulum's prediction, then the step clipped to max_step
+    step = swing.foot_end[:2] - FEET["L"][:2]
+    assert np.linalg.norm(step) == pytest.approx(p.max_step, abs=1e-12)
+    assert step[1] > 0.0  # sideways: outwards by ξ's error (0.02 m before the clip)
+    assert step[1] == pytest.approx(0.02 * p.max_step / math.hypot(ahead, 0.02), abs=1e-9)
+    # a capture point towards the other side: the right foot steps, outwards
+    pl2 = planner(n_steps=0)
+    foot2 = BipedPushRecovery(pl2).stepping_foot(np.array([0.0, -0.3]), pl2.reference(1.0))
+    assert foot2 == "R"

@@ -75,3 +75,23 @@ def test_cli_walks_a_humanoid(capsys):
 def test_cli_refuses_a_crawl_option_for_a_biped(capsys):
     assert main(["walk", "--robot", "g1", "--com-margin", "0.02"]) == 2
     assert "a crawl's parameter" in capsys.readouterr().err
+
+
+def test_talos_steps_to_catch_a_push_it_falls_under_without():
+    """Standing Talos pushed backwards on the trunk, 400 N for 0.1 s: without a step it falls;
+    with the push recovery it steps once (the capture point left the soles) and stands."""
+    from wbid.sim.disturbances import Push
+
+    def run(recovery):
+        return run_walk("talos", distance=0.0, progress=False, push_recovery=recovery,
+                        gait_overrides={"final_dwell_duration": 3.0},
+                        disturbances=[Push(400.0, direction="backward", duration=0.1, time=1.0)])
+
+    assert run(False).summary["fell"]
+    result = run(True)
+    s = result.summary
+    print("\n" + result.format_summary())
+    assert not s["fell"], s["fall_reason"]
+    assert s["push_steps"] == 1 and s["qp_failures"] == 0
+    assert 1.0 < s["push_reaction_times"][0] < 1.5  # once ξ left the soles (1.33 s measured)
+    assert 0.05 < s["push_step_shift_max"] <= 0.4

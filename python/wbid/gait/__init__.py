@@ -4,7 +4,8 @@
 * :mod:`.support` -- support-polygon geometry and safe CoM targets.
 * :mod:`.crawl` -- :class:`CrawlPlanner` producing CoM / swing / load references.
 * :mod:`.biped` -- :class:`BipedPlanner`: footsteps, a ZMP reference, the CoM by preview
-  control (:mod:`.preview_control`), the same references for a biped.
+  control (:mod:`.preview_control`), the same references for a biped; a recovery step after a
+  push (:mod:`.biped_push_recovery`).
 
 This package depends only on numpy (no compiled ``wbid._wbid``, no mujoco).
 """

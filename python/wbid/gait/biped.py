@@ -210,7 +210,8 @@ class BipedPlanner(PhasedPlan):
         t = min(max(float(t), 0.0), self.duration)
         ph = self.phase_at(t)
         tau = t - ph.t0
-        xy, vxy, axy = self._com_plan.at(t)
+        plan = next(c for c in reversed(self._com_plans) if c.t0 <= t or c is self._com_plans[0])
+        xy, vxy, axy = plan.at(t)
         cp = np.array([xy[0], xy[1], self.initial_com[2]])
         cv = np.array([vxy[0], vxy[1], 0.0])
         ca = np.array([axy[0], axy[1], 0.0])
@@ -240,6 +241,54 @@ class BipedPlanner(PhasedPlan):
             heading_acc=float(ha), stance=stance, load=load, phase=ph, foot_targets=targets,
             support_polygon=poly, swing_yaw=swing_yaw, **swing,
         )
+
+    def recover(self, t: float, com, com_vel, foot: str, foothold, double_support: float = 0.1,
+                single_support: float = 0.4) -> BipedPhase:
+        """Re-plan from ``t`` (both feet down) after a push: ``foot`` steps to ``foothold`` (a
+        double support of ``double_support`` s moves the ZMP onto the other foot, then a swing
+        of ``single_support`` s), the ZMP moves onto the new foothold, then back under the CoM's
+        place relative to the feet, standing; the CoM is planned again from the measured
+        ``com`` / ``com_vel`` (the steps planned after ``t`` are dropped: the robot stops).
+        Returns the phase active at ``t``. Raises ValueError while a foot swings."""
+        t = float(t)
+        ph = self.phase_at(t)
+        if ph.kind == "swing" or t >= self.duration:
+            raise ValueError(f"recover at t={t:.4f}: both feet must be down (phase {ph.kind!r})")
+        names = self.foot_names
+        stance = names[1] if foot == names[0] else names[0]
+        feet = {n: f.copy() for n, f in ph.footholds.items()}
+        yaws = dict(ph.yaws)
+        heading = float(quintic(ph.heading_start, ph.heading_end, ph.duration, t - ph.t0)[0])
+        zmp_now = self.zmp_reference(t)
+        i = self._phases.index(ph)
+        del self._phases[i:]
+        if t > ph.t0:
+            self._add(dataclasses.replace(ph, t1=t))
+        target = np.asarray(foothold, dtype=float).reshape(3).copy()
+
+        def phase(kind, t0, T, **kw):
+            return BipedPhase(kind, t0, t0 + T, footholds={n: f.copy() for n, f in feet.items()}, yaws=dict(yaws),
+                              heading_start=heading, heading_end=heading, **kw)
+
+        z_stance = feet[stance][:2].copy()
+        s = self._add(phase("double_support", t, double_support, foot=foot, zmp_start=zmp_now, zmp_end=z_stance))
+        s = self._add(phase("swing", s, single_support, foot=foot, foot_start=feet[foot].copy(), foot_end=target,
+                            traj_duration=single_support, zmp_start=z_stance, zmp_end=z_stance,
+                            yaw_start=yaws[foot], yaw_end=yaws[foot]))
+        feet[foot] = target
+        s = self._add(phase("double_support", s, self.params.double_support_duration, loading=foot,
+                            zmp_start=z_stance, zmp_end=target[:2].copy()))
+        middle = (0.5 * (feet[names[0]][:2] + feet[names[1]][:2])
+                  + _rot(heading - self.initial_heading) @ self._com_offset)
+        s = self._add(phase("double_support", s, self.params.double_support_duration,
+                            zmp_start=target[:2].copy(), zmp_end=middle))
+        self._add(phase("dwell", s, max(self.params.final_dwell_duration, 1.0), zmp_start=middle, zmp_end=middle))
+        self._t0s = [p.t0 for p in self._phases]
+        x0 = np.zeros((3, 2))
+        x0[0] = np.asarray(com, dtype=float)[:2]
+        x0[1] = np.asarray(com_vel, dtype=float)[:2]
+        self._plan_com(t, x0)
+        return self.phase_at(t)
 
     def touchdown(self, foot: str, t: float, position) -> bool:
         """A touchdown the simulator saw before the swing's end: the plan keeps its timing (the
@@ -307,15 +356,20 @@ class BipedPlanner(PhasedPlan):
             zmp = middle
         self._add(phase("dwell", t, max(p.final_dwell_duration, 1e-3), zmp_start=zmp, zmp_end=zmp))
 
-    def _plan_com(self) -> None:
+    def _plan_com(self, t0: float = 0.0, x0: Optional[np.ndarray] = None) -> None:
+        """The CoM plan from ``t0`` (state ``x0`` (3, 2), default the initial CoM at rest) to
+        the plan's end, for the ZMP reference of the phases; earlier plans still answer before
+        ``t0``."""
         p = self.params
         dt = p.sample_time
-        n = max(1, int(math.ceil(self.duration / dt - 1e-9)))
-        zmp = np.array([self.zmp_reference(k * dt) for k in range(n + 1)])
-        x0 = np.zeros((3, 2))
-        x0[0] = self.initial_com[:2]
+        n = max(1, int(math.ceil((self.duration - t0) / dt - 1e-9)))
+        zmp = np.array([self.zmp_reference(t0 + k * dt) for k in range(n + 1)])
+        if x0 is None:
+            x0 = np.zeros((3, 2))
+            x0[0] = self.initial_com[:2]
         height = float(self.initial_com[2] if p.pendulum_height is None else p.pendulum_height)
         if not height > 0.0:
             raise ValueError(f"the CoM must be above the ground (height {height})")
         self._height = height
-        self._com_plan = plan_com(zmp, x0, dt, height, p.preview_time, r=p.jerk_weight)
+        plan = plan_com(zmp, x0, dt, height, p.preview_time, r=p.jerk_weight, t0=t0)
+        self._com_plans = [c for c in getattr(self, "_com_plans", []) if c.t0 < t0] + [plan]
