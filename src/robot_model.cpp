@@ -9,6 +9,7 @@
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/multibody/joint/joints.hpp>
 #include <pinocchio/multibody/model.hpp>
+#include <pinocchio/parsers/mjcf.hpp>
 #include <pinocchio/parsers/srdf.hpp>
 #include <pinocchio/parsers/urdf.hpp>
 
@@ -109,6 +110,17 @@ RobotModel RobotModel::from_urdf(const std::string& path, BaseType base,
 
 RobotModel RobotModel::from_urdf_string(const std::string& xml, BaseType base) {
   return RobotModel(parse(xml, false, base));
+}
+
+RobotModel RobotModel::from_mjcf(const std::string& path) {
+  if (!std::ifstream(path).good()) throw std::invalid_argument("wbid: no MJCF file '" + path + "'");
+  auto model = std::make_shared<pinocchio::Model>();
+  try {
+    pinocchio::mjcf::buildModel(path, *model);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument("wbid: cannot parse the MJCF '" + path + "': " + e.what());
+  }
+  return RobotModel(model);
 }
 
 RobotModel::RobotModel(std::shared_ptr<pinocchio::Model> model) : model_(std::move(model)) {

@@ -22,6 +22,10 @@ void bind_robot(nb::module_& m) {
                   "Parses a URDF file (package:// paths resolved against package_dirs).")
       .def_static("from_urdf_string", &RobotModel::from_urdf_string, "xml"_a,
                   "base"_a = BaseType::FreeFlyer, "Parses URDF text.")
+      .def_static("from_mjcf", &RobotModel::from_mjcf, "path"_a,
+                  "Parses a MuJoCo MJCF file: the file says the base (a freejoint on the root body: a "
+                  "free flyer, none: fixed), bodies become frames, joint armature is kept; the "
+                  "simulator can load the same file. ValueError for a missing or unreadable file.")
       .def("load_srdf", &RobotModel::load_srdf, "path"_a, "package_dirs"_a = std::vector<std::string>{},
            "Reads the SRDF's reference configurations.")
       .def("reference_configuration", &RobotModel::reference_configuration, "name"_a,

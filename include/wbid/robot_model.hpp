@@ -34,6 +34,10 @@ class RobotModel {
                               const std::vector<std::string>& package_dirs = {});
   /// Parses URDF text (e.g. a cleaned URDF shared with a simulator).
   static RobotModel from_urdf_string(const std::string& xml, BaseType base = BaseType::FreeFlyer);
+  /// Parses a MuJoCo MJCF file (the file says the base: a <freejoint> on the root body is a free
+  /// flyer, none a fixed base; bodies become frames; joint armature is kept). Throws
+  /// std::invalid_argument for a missing or unreadable file.
+  static RobotModel from_mjcf(const std::string& path);
 
   /// Reads the SRDF's reference configurations ("standing", "half_sitting", ...).
   void load_srdf(const std::string& path, const std::vector<std::string>& package_dirs = {});

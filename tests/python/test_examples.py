@@ -7,6 +7,7 @@ still. The C++ examples print the same names and are checked by the same functio
 
 import numpy as np
 import pinocchio as pin
+import pytest
 
 from script_output import run_script
 from wbid.loading import MODELS, robots_dir
@@ -127,3 +128,15 @@ def test_humanoid_balance():
     check_humanoid(out)
     # the sway moved the load onto the left sole
     assert out["wrench_left"][2] > 2 * out["wrench_right"][2]
+
+
+def test_mjcf_ant_stands():
+    """gymnasium's Ant from its MJCF (wbid's model and MuJoCo's from one file) stands 1 s in
+    MuJoCo: the same mass, the torso and feet still, the feet carrying the weight (MuJoCo's
+    dynamics, the controller's forces)."""
+    pytest.importorskip("gymnasium")
+    out = run_python_example("mjcf_ant.py")
+    assert out["mass_wbid"] == pytest.approx(out["mass_mujoco"], rel=1e-12)
+    assert out["torso_drift"] < 2e-3 and out["foot_slip_max"] < 2e-3
+    assert out["contact_fz_over_mg"] == pytest.approx(1.0, abs=1e-3)
+    assert out["qp_failures"] == 0 and 0 < out["tau_max"] < 150.0
