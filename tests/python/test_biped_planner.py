@@ -165,8 +165,17 @@ def test_recover_replans_from_the_measured_state_and_steps():
     end = pl.reference(pl.duration)
     np.testing.assert_allclose(end.com_pos[:2], [0.125 + COM[0], 0.0], atol=0.02)
     assert np.linalg.norm(end.com_vel) < 0.01
-    with pytest.raises(ValueError, match="both feet"):
-        pl.recover(0.5 * (swing.t0 + swing.t1), com, vel, "L", foothold)
+    mid = 0.5 * (swing.t0 + swing.t1)
+    with pytest.raises(ValueError, match="cannot step now"):
+        pl.recover(mid, com, vel, "L", foothold)  # where the foot is: unknown
+    with pytest.raises(ValueError, match="cannot step now"):
+        pl.recover(mid, com, vel, "R", foothold, foot_position=np.zeros(3))  # R stands
+    # re-aimed mid-swing: put down from where it is at the new foothold in 0.2 s
+    air, new = np.array([0.12, 0.085, 0.04]), np.array([0.32, 0.1, 0.0])
+    pl.recover(mid, com, vel, "L", new, single_support=0.2, foot_position=air)
+    np.testing.assert_allclose(pl.reference(mid).swing_pos, air, atol=1e-12)
+    np.testing.assert_allclose(pl.reference(mid + 0.2 - 1e-9).swing_pos, new, atol=1e-6)
+    assert pl.reference(mid + 0.2 + 1e-6).stance == {"L", "R"}
 
 
 def test_push_recovery_steps_ahead_and_never_crosses_the_legs():
@@ -185,12 +194,18 @@ def test_push_recovery_steps_ahead_and_never_crosses_the_legs():
     assert out is not None and rec.summary()["push_steps"] == 1
     swing = next(ph for ph in pl.phases if ph.kind == "swing")
     p = rec.params
-    ahead = (0.15 - FEET["R"][0]) * math.exp(w * (p.double_support + p.single_support))
-    assert ahead > p.max_step  # the pendulum's prediction, then the step clipped to max_step
+    err = xi - (ref.com_pos[:2] + ref.com_vel[:2] / w)  # ξ's error (the plan stands still)
+    ahead = err[0] * math.exp(w * (p.double_support + p.single_support))
+    assert ahead > p.max_step  # the error as the pendulum grows it, then clipped to max_step
     step = swing.foot_end[:2] - FEET["L"][:2]
     assert np.linalg.norm(step) == pytest.approx(p.max_step, abs=1e-12)
-    assert step[1] > 0.0  # sideways: outwards by ξ's error (0.02 m before the clip)
-    assert step[1] == pytest.approx(0.02 * p.max_step / math.hypot(ahead, 0.02), abs=1e-9)
+    assert step[1] > 0.0  # sideways: outwards by ξ's error, as it is
+    assert step[1] == pytest.approx(err[1] * p.max_step / math.hypot(ahead, err[1]), abs=1e-9)
+    # during a swing it does not react (in_swing off)
+    walk = planner(n_steps=2)
+    sw = next(ph for ph in walk.phases if ph.kind == "swing")
+    r_sw = walk.reference(0.5 * (sw.t0 + sw.t1))
+    assert BipedPushRecovery(walk).update(r_sw.t, r_sw, com, np.array([2.0, 0.0, 0.0]), {}) is None
     # a capture point towards the other side: the right foot steps, outwards
     pl2 = planner(n_steps=0)
     foot2 = BipedPushRecovery(pl2).stepping_foot(np.array([0.0, -0.3]), pl2.reference(1.0))

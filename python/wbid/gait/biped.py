@@ -39,7 +39,7 @@ from .crawl import GaitReference, Phase
 from .phased_plan import PhasedPlan
 from .preview_control import GRAVITY, plan_com
 from .support import support_polygon
-from .trajectories import quintic, smooth_ramp, swing_trajectory
+from .trajectories import quintic, smooth_ramp, step_down_trajectory, swing_trajectory
 
 __all__ = ["BipedParams", "BipedPhase", "BipedPlanner"]
 
@@ -231,7 +231,10 @@ class BipedPlanner(PhasedPlan):
         elif ph.kind == "swing":
             stance.discard(ph.foot)
             load[ph.foot] = 0.0
-            pos, vel, acc = swing_trajectory(ph.foot_start, ph.foot_end, p.step_height, ph.traj_duration, tau)
+            if ph.direct_swing:  # a recovery step put down from mid-air
+                pos, vel, acc = step_down_trajectory(ph.foot_start, ph.foot_end, ph.traj_duration, tau)
+            else:
+                pos, vel, acc = swing_trajectory(ph.foot_start, ph.foot_end, p.step_height, ph.traj_duration, tau)
             swing = dict(swing_foot=ph.foot, swing_pos=pos, swing_vel=vel, swing_acc=acc)
             swing_yaw = tuple(float(x) for x in quintic(ph.yaw_start, ph.yaw_end, ph.duration, tau))
             targets[ph.foot] = ph.foot_end.copy()
@@ -243,17 +246,21 @@ class BipedPlanner(PhasedPlan):
         )
 
     def recover(self, t: float, com, com_vel, foot: str, foothold, double_support: float = 0.1,
-                single_support: float = 0.4) -> BipedPhase:
-        """Re-plan from ``t`` (both feet down) after a push: ``foot`` steps to ``foothold`` (a
-        double support of ``double_support`` s moves the ZMP onto the other foot, then a swing
-        of ``single_support`` s), the ZMP moves onto the new foothold, then back under the CoM's
-        place relative to the feet, standing; the CoM is planned again from the measured
+                single_support: float = 0.4, foot_position=None) -> BipedPhase:
+        """Re-plan from ``t`` after a push: ``foot`` steps to ``foothold`` — with both feet down
+        a double support of ``double_support`` s moves the ZMP onto the other foot, then a swing
+        of ``single_support`` s; a swinging ``foot`` is put down from ``foot_position`` (where it
+        is) in ``single_support`` s —, the ZMP moves onto the new foothold, then back under the
+        CoM's place relative to the feet, standing; the CoM is planned again from the measured
         ``com`` / ``com_vel`` (the steps planned after ``t`` are dropped: the robot stops).
-        Returns the phase active at ``t``. Raises ValueError while a foot swings."""
+        Returns the phase active at ``t``. Raises ValueError while the other foot swings, for a
+        swinging foot without ``foot_position``, or at the plan's end."""
         t = float(t)
         ph = self.phase_at(t)
-        if ph.kind == "swing" or t >= self.duration:
-            raise ValueError(f"recover at t={t:.4f}: both feet must be down (phase {ph.kind!r})")
+        swinging = ph.kind == "swing"
+        if t >= self.duration or (swinging and (ph.foot != foot or foot_position is None)):
+            raise ValueError(f"recover at t={t:.4f}: {foot} cannot step now (phase {ph.kind!r} of "
+                             f"{ph.foot}{'' if foot_position is not None else ', no foot position'})")
         names = self.foot_names
         stance = names[1] if foot == names[0] else names[0]
         feet = {n: f.copy() for n, f in ph.footholds.items()}
@@ -271,10 +278,19 @@ class BipedPlanner(PhasedPlan):
                               heading_start=heading, heading_end=heading, **kw)
 
         z_stance = feet[stance][:2].copy()
-        s = self._add(phase("double_support", t, double_support, foot=foot, zmp_start=zmp_now, zmp_end=z_stance))
-        s = self._add(phase("swing", s, single_support, foot=foot, foot_start=feet[foot].copy(), foot_end=target,
-                            traj_duration=single_support, zmp_start=z_stance, zmp_end=z_stance,
-                            yaw_start=yaws[foot], yaw_end=yaws[foot]))
+        if swinging:  # put down from where it is, turning on to its planned yaw
+            yaw = float(quintic(ph.yaw_start, ph.yaw_end, ph.duration, t - ph.t0)[0])
+            s = self._add(phase("swing", t, single_support, foot=foot,
+                                foot_start=np.asarray(foot_position, dtype=float).reshape(3).copy(),
+                                foot_end=target, traj_duration=single_support, direct_swing=True,
+                                zmp_start=z_stance, zmp_end=z_stance, yaw_start=yaw, yaw_end=ph.yaw_end))
+            yaws[foot] = ph.yaw_end
+        else:
+            s = self._add(phase("double_support", t, double_support, foot=foot, zmp_start=zmp_now,
+                                zmp_end=z_stance))
+            s = self._add(phase("swing", s, single_support, foot=foot, foot_start=feet[foot].copy(),
+                                foot_end=target, traj_duration=single_support, zmp_start=z_stance,
+                                zmp_end=z_stance, yaw_start=yaws[foot], yaw_end=yaws[foot]))
         feet[foot] = target
         s = self._add(phase("double_support", s, self.params.double_support_duration, loading=foot,
                             zmp_start=z_stance, zmp_end=target[:2].copy()))
