@@ -73,22 +73,23 @@ def build_parser() -> argparse.ArgumentParser:
                         help="show Python tracebacks on errors")
     sub = p.add_subparsers(dest="command", required=True)
 
-    w = sub.add_parser("walk", parents=[common], help="static walk (crawl) on flat ground in MuJoCo")
+    w = sub.add_parser("walk", parents=[common],
+                       help="walk on flat ground in MuJoCo: a quadruped's crawl, a biped's ZMP walk (two soles)")
     w.add_argument("--robot", default="hyq", help=f"bundled config ({', '.join(robots)}) or a TOML path")
     g = w.add_mutually_exclusive_group()
     g.add_argument("--distance", type=positive_float, default=None, help="distance to walk (m, > 0, default 1)")
     g.add_argument("--steps", type=positive_int, default=None,
-                   help="number of foot steps (>= 1, rounded up to whole gait cycles of 4 steps)")
+                   help="number of foot steps (>= 1; a crawl rounds them up to whole gait cycles of 4)")
     w.add_argument("--formulation", choices=["reduced", "full"], default="reduced")
     w.add_argument("--solver", choices=solvers, default=default_solver)
     w.add_argument("--com-level", choices=["acceleration", "force"], default="acceleration",
                    help="CoM task on accelerations (CoMTask) or on contact forces (CoMForceTask)")
-    w.add_argument("--step-length", type=positive_float, default=None, help="m per gait cycle (config default)")
+    w.add_argument("--step-length", type=positive_float, default=None, help="m per gait cycle (a biped: the path's advance per step; config default)")
     w.add_argument("--step-height", type=positive_float, default=None, help="swing apex height (m)")
-    w.add_argument("--swing-duration", type=positive_float, default=None, help="s")
-    w.add_argument("--com-shift-duration", type=positive_float, default=None, help="s")
+    w.add_argument("--swing-duration", type=positive_float, default=None, help="s (a biped: its single support)")
+    w.add_argument("--com-shift-duration", type=positive_float, default=None, help="s (a crawl's)")
     w.add_argument("--com-margin", type=nonnegative_float, default=None,
-                   help="CoM distance to the support triangle edges (m)")
+                   help="CoM distance to the support triangle edges (m; a crawl's)")
     w.add_argument("--yaw-rate", type=finite_float, default=None, help="turning rate (rad/s), 0 = straight")
     w.add_argument("--plot", default=None, help="write the walk figure to this .png")
     w.add_argument("--video", default=None, help="record an .mp4 (a .gif if ffmpeg is missing) or a .gif")
@@ -286,9 +287,16 @@ def _prepare(args):
         from .soft.options import soft_options
 
         try:
-            soft_options(args)
+            soft = soft_options(args)
         except ValueError as e:
             raise UsageError(str(e)) from e
+        if config.has_soles:  # what is a point-foot quadruped's only
+            if args.estimator == "ekf":
+                raise UsageError(f"--robot {config.name}: --estimator ekf estimates a point-foot robot "
+                                 "(legs of 3 joints); a biped walks on the simulator's state")
+            if soft["terrain"] != "rigid" or soft["contact_model"] != "rigid":
+                raise UsageError(f"--robot {config.name}: --terrain soft / --contact-model compliant "
+                                 "are for point feet (docs/soft_terrain.md)")
         _check_gait(config, *_walk_plan(args))
     return config
 

@@ -150,6 +150,8 @@ BAD_OPTIONS = [
     (["walk", "--steps", "1000000000"], "--steps"),
     (["stand", "--duration", "1e6"], "--duration"),
     (["walk", "--robot", "ur5"], "does not walk"),  # an arm
+    (["walk", "--robot", "talos", "--estimator", "ekf"], "point-foot"),
+    (["walk", "--robot", "g1", "--terrain", "soft"], "point feet"),
     (["reach", "--robot", "hyq"], "hand_frames"),
     (["reach", "--robot", "talos", "--hand", "nosuch"], "nosuch"),
     (["reach", "--target", "1", "nan", "0"], "--target"),
