@@ -6,12 +6,17 @@
 * :mod:`.biped` -- :class:`BipedPlanner`: footsteps, a ZMP reference, the CoM by preview
   control (:mod:`.preview_control`), the same references for a biped; a recovery step after a
   push (:mod:`.biped_push_recovery`).
+* :mod:`.schedule` -- periodic gaits as data (:class:`Gait`, :data:`GAITS`: trot, pace, bound)
+  and their contact schedule (:class:`GaitSchedule`); :mod:`.footholds` -- Raibert's footholds
+  with the capture-point correction (:func:`raibert_foothold`).
 
 This package depends only on numpy (no compiled ``wbid._wbid``, no mujoco).
 """
 
 from .biped import BipedParams, BipedPhase, BipedPlanner
 from .crawl import PHASE_KINDS, CrawlParams, CrawlPlanner, GaitReference, Phase
+from .footholds import raibert_foothold
+from .schedule import GAITS, Gait, GaitSchedule, leg_names
 from .support import (
     chebyshev_center,
     edge_distances,
@@ -23,6 +28,11 @@ from .trajectories import quintic, quintic_profile, smooth_ramp, swing_trajector
 
 __all__ = [
     "PHASE_KINDS",
+    "GAITS",
+    "Gait",
+    "GaitSchedule",
+    "leg_names",
+    "raibert_foothold",
     "BipedParams",
     "BipedPhase",
     "BipedPlanner",
