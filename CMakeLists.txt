@@ -55,6 +55,7 @@ add_library(wbid SHARED
   src/solvers/eiquadprog_solver.cpp
   src/solvers/daqp_solver.cpp
   src/solvers/auto_solver.cpp
+  src/mpc/convex_mpc.cpp
   src/relaxation.cpp
   src/controller.cpp
   src/controller_relaxed.cpp

@@ -33,6 +33,7 @@ nav:
       - Tasks: api/tasks.md
       - Contacts and constraints: api/contacts.md
       - QP solvers and the hierarchy: api/solvers.md
+      - Planning (MPC, gaits): api/mpc.md
       - Tasks written in Python: api/extending.md
 plugins:
   - mkdocstrings:

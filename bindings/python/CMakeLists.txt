@@ -10,7 +10,8 @@ nanobind_add_module(_wbid NB_STATIC
   rows_bindings.cpp
   task_bindings.cpp
   contact_bindings.cpp
-  controller_bindings.cpp)
+  controller_bindings.cpp
+  mpc_bindings.cpp)
 target_link_libraries(_wbid PRIVATE wbid)
 
 # Installed side by side in site-packages/wbid; the dependencies live in site-packages/cmeel.prefix.

@@ -19,4 +19,5 @@ void bind_rows(nb::module_& m);
 void bind_tasks(nb::module_& m);
 void bind_contacts(nb::module_& m);
 void bind_controller(nb::module_& m);
+void bind_mpc(nb::module_& m);
 }  // namespace wbid::python

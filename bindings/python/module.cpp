@@ -7,4 +7,5 @@ NB_MODULE(_wbid, m) {
   wbid::python::bind_tasks(m);
   wbid::python::bind_contacts(m);
   wbid::python::bind_controller(m);
+  wbid::python::bind_mpc(m);
 }

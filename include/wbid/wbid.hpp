@@ -13,6 +13,7 @@
 #include "wbid/robot_model.hpp"
 #include "wbid/robot_state.hpp"
 #include "wbid/solvers/qp_solver.hpp"
+#include "wbid/mpc/convex_mpc.hpp"
 #include "wbid/tasks/com_task.hpp"
 #include "wbid/tasks/cop_task.hpp"
 #include "wbid/tasks/momentum_task.hpp"

@@ -30,6 +30,8 @@ from ._wbid import (  # noqa: F401
     ContactForceTask,
     Constraint,
     Controller,
+    ConvexMpc,
+    ConvexMpcSettings,
     ControllerSettings,
     ForceRegularization,
     ForceWeighting,

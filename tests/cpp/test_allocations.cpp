@@ -232,3 +232,31 @@ TEST_P(Allocations, TalosStandingAllocatesNothing) {
 
 INSTANTIATE_TEST_SUITE_P(ActiveSetSolvers, Allocations, ::testing::Values("eiquadprog", "daqp", "auto"),
                          [](const auto& info) { return info.param; });
+
+TEST(Allocations, ConvexMpcSolvesAllocateNothing) {
+  // A 15 kg quadruped trotting: 10 steps of 0.03 s, a diagonal pair in the air half the time.
+  ConvexMpcSettings s;
+  s.mass = 15.0;
+  s.inertia = Eigen::Vector3d(0.1, 0.25, 0.3).asDiagonal();
+  s.max_normal_force = 300.0;
+  ConvexMpc mpc(4, s);
+  ConvexMpc::State x0 = ConvexMpc::State::Zero();
+  x0(5) = 0.3;
+  x0(9) = 0.5;
+  MatrixXd x_ref = x0.replicate(1, s.horizon), contacts = MatrixXd::Ones(s.horizon, 4), feet(3, 4);
+  feet << 0.19, 0.19, -0.19, -0.19, 0.12, -0.12, 0.12, -0.12, 0, 0, 0, 0;
+  auto tick = [&](int k) {
+    for (int j = 0; j < s.horizon; ++j) {
+      const bool first_pair = ((k + j) / 8) % 2 == 0;
+      contacts(j, 0) = contacts(j, 3) = first_pair ? 1.0 : 0.0;
+      contacts(j, 1) = contacts(j, 2) = first_pair ? 0.0 : 1.0;
+      x_ref(3, j) = 0.03 * (k + j + 1) * 0.5;
+    }
+    ASSERT_TRUE(mpc.solve(x0, x_ref, contacts, feet));
+  };
+  tick(0);
+  const long n = count_allocations([&] {
+    for (int k = 1; k < 30; ++k) tick(k);
+  });
+  EXPECT_EQ(n, 0) << "heap allocations in 29 MPC solves";
+}

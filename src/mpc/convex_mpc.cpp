@@ -1,0 +1,157 @@
+#include "wbid/mpc/convex_mpc.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Cholesky>
+
+namespace wbid {
+
+namespace mpc_detail {  // (named: the unity build joins this file with others)
+constexpr int kNx = 13;  // [Θ; p; ω; v; gravity]
+
+double micros(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+
+Matrix3d skew(const Vector3d& r) {
+  Matrix3d S;
+  S << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+  return S;
+}
+
+// (A C string: solve checks every call, and a std::string argument would allocate.)
+void require(bool ok, const char* what) {
+  if (!ok) throw std::invalid_argument(std::string("wbid: ConvexMpc: ") + what);
+}
+}  // namespace mpc_detail
+
+ConvexMpc::ConvexMpc(int n_feet, const ConvexMpcSettings& s) : n_feet_(n_feet), settings_(s) {
+  mpc_detail::require(n_feet >= 1, "needs at least one foot");
+  mpc_detail::require(s.horizon >= 1, "the horizon must be >= 1 step");
+  mpc_detail::require(s.dt > 0 && std::isfinite(s.dt), "dt must be > 0 s");
+  mpc_detail::require(s.mass > 0 && std::isfinite(s.mass), "the mass must be > 0 kg");
+  mpc_detail::require(s.mu > 0 && std::isfinite(s.mu), "mu must be > 0");
+  mpc_detail::require(s.max_normal_force > 0, "max_normal_force must be > 0 N");
+  mpc_detail::require(s.force_weight >= 0 && std::isfinite(s.force_weight), "force_weight must be >= 0");
+  mpc_detail::require(s.state_weights.allFinite() && (s.state_weights.array() >= 0).all(), "state weights must be >= 0");
+  mpc_detail::require(s.inertia.allFinite() && (s.inertia - s.inertia.transpose()).norm() <= 1e-9 * (1 + s.inertia.norm()) &&
+              Eigen::LLT<Matrix3d>(s.inertia).info() == Eigen::Success,
+          "the inertia must be symmetric positive definite");
+  solver_ = make_solver(s.solver);  // throws for an unknown name
+  const int N = s.horizon, nu = 3 * n_feet, nU = nu * N;
+  Ad_ = MatrixXd::Identity(mpc_detail::kNx, mpc_detail::kNx);
+  Bd_ = MatrixXd::Zero(mpc_detail::kNx, nU);
+  Aqp_ = MatrixXd::Zero(mpc_detail::kNx * N, mpc_detail::kNx);
+  Bqp_ = MatrixXd::Zero(mpc_detail::kNx * N, nU);
+  QB_ = MatrixXd::Zero(mpc_detail::kNx * N, nU);
+  x0e_ = VectorXd::Zero(mpc_detail::kNx);
+  xref_ = VectorXd::Zero(mpc_detail::kNx * N);
+  r_ = VectorXd::Zero(mpc_detail::kNx * N);
+  forces_ = MatrixXd::Zero(nu, N);
+  predicted_ = MatrixXd::Zero(12, N);
+  qp_.resize(nU, 0, 5 * n_feet * N);
+}
+
+void ConvexMpc::build(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, const Eigen::Ref<const MatrixXd>& contacts,
+                      const Eigen::Ref<const MatrixXd>& feet) {
+  const ConvexMpcSettings& s = settings_;
+  const int N = s.horizon, F = n_feet_, nu = 3 * F, nU = nu * N;
+  const double dt = s.dt;
+  // The yaw of the state over the whole horizon (MIT's choice: the rotation of the inertia and of
+  // the Euler-rate map); roll and pitch small.
+  const double c = std::cos(x0(2)), sn = std::sin(x0(2));
+  Matrix3d Rz;
+  Rz << c, -sn, 0, sn, c, 0, 0, 0, 1;
+  const Matrix3d I_inv = (Rz * s.inertia * Rz.transpose()).inverse();
+  Ad_.setIdentity();
+  Ad_.block<3, 3>(0, 6) = Rz.transpose() * dt;  // Θ̇ = R_zᵀ ω
+  Ad_.block<3, 3>(3, 9) = Matrix3d::Identity() * dt;  // ṗ = v
+  Ad_(11, 12) = dt;  // v̇_z += x_13 = −g
+  for (int k = 0; k < N; ++k) {  // B_k: the lever arms about the reference CoM of step k
+    const Vector3d p_ref = x_ref.col(k).segment<3>(3);
+    for (int i = 0; i < F; ++i) {
+      const Vector3d r = feet.col(i) - p_ref;
+      Bd_.block<3, 3>(6, k * nu + 3 * i) = I_inv * mpc_detail::skew(r) * dt;
+      Bd_.block<3, 3>(9, k * nu + 3 * i) = Matrix3d::Identity() * (dt / s.mass);
+    }
+  }
+  // Condensing: x_{k+1} = A^{k+1} x0 + Σ_{j<=k} A^{k−j} B_j u_j.
+  Aqp_.topRows<mpc_detail::kNx>() = Ad_;
+  for (int k = 1; k < N; ++k) Aqp_.middleRows<mpc_detail::kNx>(k * mpc_detail::kNx).noalias() = Ad_ * Aqp_.middleRows<mpc_detail::kNx>((k - 1) * mpc_detail::kNx);
+  for (int k = 0; k < N; ++k) {
+    for (int j = 0; j < k; ++j)
+      Bqp_.block(k * mpc_detail::kNx, j * nu, mpc_detail::kNx, nu).noalias() = Ad_ * Bqp_.block((k - 1) * mpc_detail::kNx, j * nu, mpc_detail::kNx, nu);
+    Bqp_.block(k * mpc_detail::kNx, k * nu, mpc_detail::kNx, nu) = Bd_.middleCols(k * nu, nu);
+  }
+  x0e_.head<12>() = x0;
+  x0e_(12) = -s.gravity;
+  for (int k = 0; k < N; ++k) {
+    xref_.segment<12>(k * mpc_detail::kNx) = x_ref.col(k);
+    xref_(k * mpc_detail::kNx + 12) = -s.gravity;
+  }
+  // Cost: ‖A_qp x0 + B_qp U − X_ref‖²_Q + w_f ‖U‖²  →  H = 2 (B_qpᵀ Q B_qp + w_f I), g = 2 B_qpᵀ Q r.
+  r_.noalias() = Aqp_ * x0e_;
+  r_ -= xref_;
+  for (int k = 0; k < N; ++k) {
+    for (int a = 0; a < 12; ++a) {
+      const double w = s.state_weights(a);
+      QB_.row(k * mpc_detail::kNx + a) = w * Bqp_.row(k * mpc_detail::kNx + a);
+      r_(k * mpc_detail::kNx + a) *= w;
+    }
+    QB_.row(k * mpc_detail::kNx + 12).setZero();
+    r_(k * mpc_detail::kNx + 12) = 0.0;
+  }
+  qp_.H.noalias() = 2.0 * Bqp_.transpose() * QB_;
+  qp_.H.diagonal().array() += 2.0 * s.force_weight;
+  qp_.g.noalias() = 2.0 * Bqp_.transpose() * r_;
+  // Friction pyramids and normal force bounds, 5 rows per foot and step.
+  qp_.C.setZero();
+  int row = 0;
+  for (int k = 0; k < N; ++k)
+    for (int i = 0; i < F; ++i) {
+      const int col = k * nu + 3 * i;
+      for (int axis = 0; axis < 2; ++axis)
+        for (double sign : {1.0, -1.0}) {
+          qp_.C(row, col + axis) = sign;
+          qp_.C(row, col + 2) = -s.mu;
+          qp_.l(row) = -kInfinity;
+          qp_.u(row) = 0.0;
+          ++row;
+        }
+      qp_.C(row, col + 2) = 1.0;
+      qp_.l(row) = 0.0;
+      qp_.u(row) = contacts(k, i) > 0.5 ? s.max_normal_force : 0.0;
+      ++row;
+    }
+  (void)nU;
+}
+
+bool ConvexMpc::solve(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, const Eigen::Ref<const MatrixXd>& contacts,
+                      const Eigen::Ref<const MatrixXd>& feet) {
+  const int N = settings_.horizon, F = n_feet_;
+  if (x_ref.rows() != 12 || x_ref.cols() != N)
+    throw std::invalid_argument("wbid: ConvexMpc: x_ref must be 12 x horizon (" + std::to_string(N) + "), got " +
+                                std::to_string(x_ref.rows()) + " x " + std::to_string(x_ref.cols()));
+  mpc_detail::require(contacts.rows() == N && contacts.cols() == F, "contacts must be horizon x n_feet");
+  mpc_detail::require(feet.rows() == 3 && feet.cols() == F, "feet must be 3 x n_feet");
+  mpc_detail::require(x0.allFinite() && x_ref.allFinite() && contacts.allFinite() && feet.allFinite(), "non-finite input");
+  const auto t0 = std::chrono::steady_clock::now();
+  build(x0, x_ref, contacts, feet);
+  const auto t1 = std::chrono::steady_clock::now();
+  solver_->solve(qp_, result_);
+  const auto t2 = std::chrono::steady_clock::now();
+  build_time_ = mpc_detail::micros(t0, t1);
+  solve_time_ = mpc_detail::micros(t1, t2);
+  if (result_.status != QpStatus::Solved) return false;
+  const int nu = 3 * F;
+  for (int k = 0; k < N; ++k) forces_.col(k) = result_.y.segment(k * nu, nu);
+  r_.noalias() = Aqp_ * x0e_;
+  r_.noalias() += Bqp_ * result_.y;
+  for (int k = 0; k < N; ++k) predicted_.col(k) = r_.segment<12>(k * mpc_detail::kNx);
+  return true;
+}
+
+}  // namespace wbid
