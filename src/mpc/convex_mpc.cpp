@@ -46,7 +46,13 @@ ConvexMpc::ConvexMpc(int n_feet, const ConvexMpcSettings& s) : n_feet_(n_feet), 
   Bd_ = MatrixXd::Zero(mpc_detail::kNx, nU);
   Aqp_ = MatrixXd::Zero(mpc_detail::kNx * N, mpc_detail::kNx);
   Bqp_ = MatrixXd::Zero(mpc_detail::kNx * N, nU);
-  QB_ = MatrixXd::Zero(mpc_detail::kNx * N, nU);
+  P_ = MatrixXd::Zero(mpc_detail::kNx, mpc_detail::kNx);
+  PA_ = P_;
+  W_ = MatrixXd::Zero(mpc_detail::kNx, nu);
+  q_ = VectorXd::Zero(mpc_detail::kNx);
+  q_.head<12>() = s.state_weights;
+  s_ = VectorXd::Zero(mpc_detail::kNx);
+  As_ = s_;
   x0e_ = VectorXd::Zero(mpc_detail::kNx);
   xref_ = VectorXd::Zero(mpc_detail::kNx * N);
   r_ = VectorXd::Zero(mpc_detail::kNx * N);
@@ -92,21 +98,33 @@ void ConvexMpc::build(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, 
     xref_.segment<12>(k * mpc_detail::kNx) = x_ref.col(k);
     xref_(k * mpc_detail::kNx + 12) = -s.gravity;
   }
-  // Cost: ‖A_qp x0 + B_qp U − X_ref‖²_Q + w_f ‖U‖²  →  H = 2 (B_qpᵀ Q B_qp + w_f I), g = 2 B_qpᵀ Q r.
+  // Cost: ‖A_qp x0 + B_qp U − X_ref‖²_Q + w_f ‖U‖²  →  H = 2 (B_qpᵀ Q B_qp + w_f I), g = 2 B_qpᵀ Q r,
+  // by backward recursions instead of dense products (B_qp is block lower triangular):
+  //   P_l = Q + Aᵀ P_{l+1} A,  s_l = Q r_l + Aᵀ s_{l+1}  (P_{N−1} = Q, s_{N−1} = Q r_{N−1}),
+  //   (B_qpᵀ Q B_qp)(j, l) = B_qp(l, j)ᵀ P_l B_l  (j <= l),   (B_qpᵀ Q r)_l = B_lᵀ s_l.
+  constexpr int nx = mpc_detail::kNx;
   r_.noalias() = Aqp_ * x0e_;
   r_ -= xref_;
-  for (int k = 0; k < N; ++k) {
-    for (int a = 0; a < 12; ++a) {
-      const double w = s.state_weights(a);
-      QB_.row(k * mpc_detail::kNx + a) = w * Bqp_.row(k * mpc_detail::kNx + a);
-      r_(k * mpc_detail::kNx + a) *= w;
+  for (int l = N - 1; l >= 0; --l) {
+    if (l == N - 1) {
+      P_.setZero();
+      s_.setZero();
+    } else {
+      PA_.noalias() = P_ * Ad_;
+      P_.noalias() = Ad_.transpose() * PA_;
+      As_.noalias() = Ad_.transpose() * s_;
+      s_ = As_;
     }
-    QB_.row(k * mpc_detail::kNx + 12).setZero();
-    r_(k * mpc_detail::kNx + 12) = 0.0;
+    P_.diagonal() += q_;
+    s_ += q_.cwiseProduct(r_.segment(l * nx, nx));
+    W_.noalias() = P_ * Bd_.middleCols(l * nu, nu);
+    qp_.g.segment(l * nu, nu).noalias() = 2.0 * Bd_.middleCols(l * nu, nu).transpose() * s_;
+    for (int j = 0; j <= l; ++j) {
+      qp_.H.block(j * nu, l * nu, nu, nu).noalias() = 2.0 * Bqp_.block(l * nx, j * nu, nx, nu).transpose() * W_;
+      if (j < l) qp_.H.block(l * nu, j * nu, nu, nu) = qp_.H.block(j * nu, l * nu, nu, nu).transpose();
+    }
   }
-  qp_.H.noalias() = 2.0 * Bqp_.transpose() * QB_;
   qp_.H.diagonal().array() += 2.0 * s.force_weight;
-  qp_.g.noalias() = 2.0 * Bqp_.transpose() * r_;
   // Friction pyramids and normal force bounds, 5 rows per foot and step.
   qp_.C.setZero();
   int row = 0;

@@ -72,7 +72,8 @@ class ConvexMpc {
   QpResult result_;
   MatrixXd Ad_, Bd_;      // 13 x 13, (13 x 3 n_feet) x N (one block per step)
   MatrixXd Aqp_, Bqp_;    // 13 N x 13, 13 N x 3 n_feet N
-  MatrixXd QB_;           // Q Bqp
+  MatrixXd P_, PA_, W_;   // the cost-to-go P_l (13 x 13), P_l A, P_l B_l (13 x 3 n_feet)
+  VectorXd q_, s_, As_;   // the state weights (13), s_l, Aᵀ s_{l+1}
   VectorXd x0e_, xref_, r_;   // 13, 13 N, 13 N
   MatrixXd forces_, predicted_;
   double build_time_ = 0, solve_time_ = 0;
