@@ -137,9 +137,11 @@ class RobotConfig:
             same for every foot; the cleaned URDF moves the foot frames there (see
             :func:`clean_urdf`).
         foot_shape: "sphere" (point feet: a sphere of ``foot_radius`` at each foot frame, a
-            :class:`wbid.PointContact`) or "sole" (flat feet: a ``sole_size`` rectangle in the
-            foot frame's xy plane centred at its origin, the frame's z axis the sole's normal,
-            a :class:`wbid.SurfaceContact`).
+            :class:`wbid.PointContact`), "urdf" (point feet whose simulated shape is the foot
+            link's own URDF collision geometry, a sphere or a mesh; ``foot_radius`` its frame's
+            height above the ground it stands on) or "sole" (flat feet: a ``sole_size``
+            rectangle in the foot frame's xy plane centred at its origin, the frame's z axis the
+            sole's normal, a :class:`wbid.SurfaceContact`).
         sole_size: (length along the foot frame's x, width along its y) of a sole (m).
         extra_frames: ((name, parent link, (x, y, z)), ...) fixed frames the cleaned URDF adds
             (massless links on fixed joints), e.g. a sole frame under an ankle link that carries
@@ -272,7 +274,7 @@ def load_config(name_or_path: str | pathlib.Path) -> RobotConfig:
 
 
 _REQUIRED_KEYS = ("urdf", "foot_frames", "trunk_link")
-_FOOT_SHAPES = ("sphere", "sole")
+_FOOT_SHAPES = ("sphere", "sole", "urdf")
 
 
 def _is_number(x) -> bool:
@@ -284,9 +286,10 @@ def _convert_foot_keys(data: dict, path: pathlib.Path) -> None:
     shape = data.setdefault("foot_shape", "sphere")
     if shape not in _FOOT_SHAPES:
         raise ValueError(f"{path}: foot_shape must be one of {list(_FOOT_SHAPES)}, got {shape!r}")
-    if shape == "sphere":
+    if shape in ("sphere", "urdf"):
         if "foot_radius" not in data:
-            raise ValueError(f"{path}: missing required key 'foot_radius' (spherical feet)")
+            raise ValueError(f"{path}: missing required key 'foot_radius' (point feet: the frame's "
+                             "height above the ground it stands on)")
         if "sole_size" in data:
             raise ValueError(f"{path}: sole_size needs foot_shape = \"sole\"")
     else:

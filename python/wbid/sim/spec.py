@@ -5,7 +5,8 @@ What is added to the URDF import (following the shared simulation notes):
   base is fixed (an arm);
 - a site and a collision sphere (``config.foot_radius``) at every foot frame (the sphere centre:
   a config's ``foot_offset`` has already moved the foot frames there in the cleaned URDF, for
-  Pinocchio too); for soles, a thin box whose bottom face is the ``sole_size`` rectangle of the
+  Pinocchio too), or, with ``foot_shape = "urdf"``, the foot link's own URDF collision geom
+  (a sphere, a mesh) as the foot's collider; for soles, a thin box whose bottom face is the ``sole_size`` rectangle of the
   controller's SurfaceContact (MuJoCo's box-plane contacts are at its corners, the
   controller's contact points);
 - masses and inertias only from the URDF ``<inertial>`` elements (the cleaned URDF's compiler
@@ -133,6 +134,19 @@ def _foot_geometry(config) -> dict:
     return dict(type=mujoco.mjtGeom.mjGEOM_BOX, size=[length / 2, width / 2, h], pos=[0, 0, h])
 
 
+def _urdf_foot_geom(body, foot: str):
+    """The foot link's URDF collision geom made the foot's collider (named ``<foot>_sphere`` like
+    a generated one). Raises ValueError unless the link has exactly one collision geom."""
+    geoms = [g for g in body.geoms if g.group == GROUP_COLLISION]
+    if len(geoms) != 1:
+        raise ValueError(f"foot_shape = \"urdf\": the foot link {foot!r} has {len(geoms)} collision "
+                         "geoms in its URDF, one is needed")
+    geom = geoms[0]
+    geom.name = f"{foot}_sphere"
+    geom.contype, geom.conaffinity, geom.condim, geom.group = ROBOT_CONTYPE, ROBOT_CONAFFINITY, 3, GROUP_FOOT
+    return geom
+
+
 def build_robot_spec(config, urdf_text: str, timestep: float = 1e-3,
                      impratio: float = 100.0) -> tuple[mujoco.MjSpec, RobotSpecInfo]:
     """MjSpec of the robot (no ground yet) from the cleaned URDF text of ``config``."""
@@ -170,9 +184,12 @@ def build_robot_spec(config, urdf_text: str, timestep: float = 1e-3,
         if body is None:
             raise KeyError(f"foot frame {foot!r} is not a URDF link")
         site = body.add_site(name=f"{foot}", pos=[0, 0, 0], size=[0.005, 0, 0])
-        geom = body.add_geom(name=f"{foot}_sphere", contype=ROBOT_CONTYPE, conaffinity=ROBOT_CONAFFINITY,
-                             condim=3, group=GROUP_FOOT, rgba=[0.1, 0.1, 0.1, 1], mass=0.0,
-                             **_foot_geometry(config))
+        if config.foot_shape == "urdf":  # the foot link's own collision geometry touches the ground
+            geom = _urdf_foot_geom(body, foot)
+        else:
+            geom = body.add_geom(name=f"{foot}_sphere", contype=ROBOT_CONTYPE, conaffinity=ROBOT_CONAFFINITY,
+                                 condim=3, group=GROUP_FOOT, rgba=[0.1, 0.1, 0.1, 1], mass=0.0,
+                                 **_foot_geometry(config))
         info.foot_sites[foot] = site.name
         info.foot_geoms[foot] = geom.name
 
