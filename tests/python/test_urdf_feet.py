@@ -31,7 +31,8 @@ def test_hyq_urdf_sphere_feet_crawl_as_the_generated_spheres(tmp_path):
     urdf = pathlib.Path(cfg.urdf_path).read_text()
     radius = float(re.search(r'<link name="lh_foot">.*?<sphere radius="([0-9.]+)"', urdf, re.S).group(1))
     assert kind == mujoco.mjtGeom.mjGEOM_SPHERE and size[0] == pytest.approx(radius, rel=1e-12)
-    own, generated = (run_walk(c, steps=4, progress=False).summary for c in (cfg, load_config("hyq")))
+    # the first 2.5 s (a swing and its touchdown; the whole walk is CI time)
+    own, generated = (run_walk(c, steps=4, progress=False, max_time=2.5).summary for c in (cfg, load_config("hyq")))
     for key in ("distance", "com_err_xy_rms", "contact_slip_max", "foot_slip_max"):
         assert own[key] == pytest.approx(generated[key], rel=1e-6, abs=1e-9), key
     assert not own["fell"] and own["qp_failures"] == 0
