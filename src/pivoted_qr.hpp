@@ -48,13 +48,7 @@ struct PivotedQr {
         a.col(k).head(m).swap(a.col(best).head(m));
         std::swap(perm[k], perm[best]);
       }
-      double beta = 0;
-      a.col(k).segment(k, m - k).makeHouseholderInPlace(tau[k], beta);
-      a(k, k) = beta;
-      if (k + 1 < n)
-        a.block(k, k + 1, m - k, n - k - 1)
-            .applyHouseholderOnTheLeft(a.col(k).segment(k + 1, m - k - 1), tau[k], work.data());
-      rank = k + 1;
+      reflect(k);
     }
   }
   /// Appends a column to a factorisation of full column rank (n = rank): its reflectors applied,
@@ -96,15 +90,19 @@ struct PivotedQr {
     for (int k = j; k < n; ++k) {
       const double norm = a.col(k).segment(k, m - k).norm();
       if (!(norm > threshold * first) || norm == 0.0) return false;
-      double beta = 0;
-      a.col(k).segment(k, m - k).makeHouseholderInPlace(tau[k], beta);
-      a(k, k) = beta;
-      if (k + 1 < n)
-        a.block(k, k + 1, m - k, n - k - 1)
-            .applyHouseholderOnTheLeft(a.col(k).segment(k + 1, m - k - 1), tau[k], work.data());
-      rank = k + 1;
+      reflect(k);
     }
     return true;
+  }
+  /// The reflector of column k (rows k..m), applied to the columns after it; rank = k + 1.
+  void reflect(int k) {
+    double beta = 0;
+    a.col(k).segment(k, m - k).makeHouseholderInPlace(tau[k], beta);
+    a(k, k) = beta;
+    if (k + 1 < n)
+      a.block(k, k + 1, m - k, n - k - 1)
+          .applyHouseholderOnTheLeft(a.col(k).segment(k + 1, m - k - 1), tau[k], work.data());
+    rank = k + 1;
   }
   /// v ← Qᵀ v (v of size m).
   void apply_qt(Eigen::Ref<VectorXd> v) const {

@@ -293,11 +293,12 @@ def run_walk(
                 support.append(np.array(ref.support_polygon))
                 support_t.append(tp)
 
+            offset = com_offset(tp)  # None while dz is 0
             if path.due(tick):
-                command, sol = wc.control(q, v, ref, com_offset(tp))
+                command, sol = wc.control(q, v, ref, offset)
             tau = path.send(command)
             q_true = q if source is None else sim.state()[0]  # metrics: the plant's truth
-            cref = ref.com_pos if dz == 0.0 else ref.com_pos + com_offset(tp)[0]
+            cref = ref.com_pos if offset is None else ref.com_pos + offset[0]
             row = tick_row(wc, ref, q_true, cref, tau, sol)
 
             for d in disturbances:
@@ -306,7 +307,7 @@ def run_walk(
             row.update(plant_row(sim, wc.feet))  # the plant at the state the controller used
             metrics.update(**{k: row[k] for k in _METRIC_INPUTS})
             if dcm is not None:
-                dv = ref.com_vel if dz == 0.0 else ref.com_vel + com_offset(tp)[1]
+                dv = ref.com_vel if offset is None else ref.com_vel + offset[1]
                 dcm.update(row["com"], sim.com_velocity(), cref, dv)
             if log.due(tick):
                 log.record(**row, base_height=row["base_pos"][2], com_vel=np.array(wc.ctrl.state.com_velocity),

@@ -59,12 +59,30 @@ ConvexMpc::ConvexMpc(int n_feet, const ConvexMpcSettings& s) : n_feet_(n_feet), 
   forces_ = MatrixXd::Zero(nu, N);
   predicted_ = MatrixXd::Zero(12, N);
   qp_.resize(nU, 0, 5 * n_feet * N);
+  // Friction pyramids |f_x|, |f_y| <= μ f_z and the normal force's bounds, 5 rows per foot and
+  // step (fixed: solve sets the normal force's upper bound from the contacts).
+  int row = 0;
+  for (int k = 0; k < N; ++k)
+    for (int i = 0; i < n_feet; ++i) {
+      const int col = k * nu + 3 * i;
+      for (int axis = 0; axis < 2; ++axis)
+        for (double sign : {1.0, -1.0}) {
+          qp_.C(row, col + axis) = sign;
+          qp_.C(row, col + 2) = -s.mu;
+          qp_.l(row) = -kInfinity;
+          qp_.u(row) = 0.0;
+          ++row;
+        }
+      qp_.C(row, col + 2) = 1.0;
+      qp_.l(row) = 0.0;
+      ++row;
+    }
 }
 
 void ConvexMpc::build(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, const Eigen::Ref<const MatrixXd>& contacts,
                       const Eigen::Ref<const MatrixXd>& feet) {
   const ConvexMpcSettings& s = settings_;
-  const int N = s.horizon, F = n_feet_, nu = 3 * F, nU = nu * N;
+  const int N = s.horizon, F = n_feet_, nu = 3 * F;
   const double dt = s.dt;
   // The yaw of the state over the whole horizon (MIT's choice: the rotation of the inertia and of
   // the Euler-rate map); roll and pitch small.
@@ -125,26 +143,9 @@ void ConvexMpc::build(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, 
     }
   }
   qp_.H.diagonal().array() += 2.0 * s.force_weight;
-  // Friction pyramids and normal force bounds, 5 rows per foot and step.
-  qp_.C.setZero();
-  int row = 0;
+  // The contact schedule: each foot's normal force bound (its pyramid rows are set once).
   for (int k = 0; k < N; ++k)
-    for (int i = 0; i < F; ++i) {
-      const int col = k * nu + 3 * i;
-      for (int axis = 0; axis < 2; ++axis)
-        for (double sign : {1.0, -1.0}) {
-          qp_.C(row, col + axis) = sign;
-          qp_.C(row, col + 2) = -s.mu;
-          qp_.l(row) = -kInfinity;
-          qp_.u(row) = 0.0;
-          ++row;
-        }
-      qp_.C(row, col + 2) = 1.0;
-      qp_.l(row) = 0.0;
-      qp_.u(row) = contacts(k, i) > 0.5 ? s.max_normal_force : 0.0;
-      ++row;
-    }
-  (void)nU;
+    for (int i = 0; i < F; ++i) qp_.u(5 * (k * F + i) + 4) = contacts(k, i) > 0.5 ? s.max_normal_force : 0.0;
 }
 
 bool ConvexMpc::solve(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, const Eigen::Ref<const MatrixXd>& contacts,

@@ -55,7 +55,9 @@ class BipedPushRecovery:
 
     def __init__(self, planner, params: Optional[BipedPushRecoveryParams] = None):
         self.planner = planner
-        self.params = params or BipedPushRecoveryParams()
+        self.params = p = params or BipedPushRecoveryParams()
+        self._detector = PushRecoveryParams(capture_error=p.capture_error, polygon_margin=p.polygon_margin,
+                                            large_error=p.large_error)  # the crawl's detector's
         self.reactions: list[dict] = []
         self._last: Optional[float] = None
         self.xi_error_max = 0.0
@@ -72,9 +74,7 @@ class BipedPushRecovery:
         self.xi_error_max = max(self.xi_error_max, float(np.linalg.norm(xi - xi_ref)))
         if t >= self.planner.duration or (self._last is not None and t - self._last < p.cooldown):
             return None
-        reason = detect(xi, xi_ref, ref.support_polygon,
-                        PushRecoveryParams(capture_error=p.capture_error, polygon_margin=p.polygon_margin,
-                                           large_error=p.large_error))
+        reason = detect(xi, xi_ref, ref.support_polygon, self._detector)
         if reason is None:
             return None
         ph = ref.phase
