@@ -5,7 +5,8 @@ The file gets what a controller needs and a URDF would have named: a site at eac
 centre of each ankle capsule's end cap, a foot sphere's centre as for the quadrupeds) and gear-1 motors (torques in N m; the
 file's motors have gear 150 and ctrl in [-1, 1]). That edited MJCF, written once, is what both
 read: ``wbid.RobotModel.from_mjcf`` (Pinocchio's parser: bodies and sites become frames, the
-joints' armature is kept) and MuJoCo. The robot is dropped on the floor, then stands with a
+joints' armature is kept) and MuJoCo; at start the two readings are compared (every body's mass,
+CoM and inertia, joint order, limits, armature) and a difference stops the run. The robot is dropped on the floor, then stands with a
 point contact at each foot and tasks holding its torso where it settled.
 
     .venv/bin/python examples/mjcf_ant.py [--quick]
@@ -25,6 +26,7 @@ import pinocchio as pin
 
 import wbid
 from wbid.sim.conversions import JointMap
+from wbid.sim.model_check import check_inertias
 
 DT = 1e-3
 ANKLES = ("left_ankle_geom", "right_ankle_geom", "third_ankle_geom", "fourth_ankle_geom")
@@ -59,6 +61,21 @@ def edited_mjcf(path: pathlib.Path) -> str:
     return spec.to_xml()
 
 
+def check_model(pin_model, mj) -> None:
+    """Refuse to run if the two readings of the file differ: every moving body's mass, CoM and
+    inertia, the total mass (wbid.sim.model_check), the joint order, limits and armature."""
+    check_inertias(pin_model, mj, mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_BODY, "torso"))
+    hinges = [mj.joint(j).name for j in range(mj.njnt) if mj.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    if list(pin_model.names[2:]) != hinges:
+        raise SystemExit(f"joint order differs: {list(pin_model.names[2:])} vs {hinges}")
+    for name, a, b in (("lower limits", pin_model.lowerPositionLimit[7:], mj.jnt_range[1:, 0]),
+                       ("upper limits", pin_model.upperPositionLimit[7:], mj.jnt_range[1:, 1]),
+                       ("armature", pin_model.armature[6:], mj.dof_armature[6:])):
+        if not np.allclose(a, b, rtol=0, atol=1e-9):
+            raise SystemExit(f"{name} differ: {np.round(a, 6)} vs {np.round(b, 6)}")
+    show("model_check", 1.0)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="1 s of standing instead of 3 (CI)")
@@ -71,6 +88,7 @@ def main():
         mj = mujoco.MjModel.from_xml_path(str(path))  # ... and the simulator's, one file
         pin_model = pin.buildModelFromMJCF(str(path))
     jm = JointMap.from_models(pin_model, mj)
+    check_model(pin_model, mj)
     data = mujoco.MjData(mj)
     show("mass_wbid", robot.mass)
     show("mass_mujoco", mj.body_subtreemass[1])

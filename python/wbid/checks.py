@@ -47,6 +47,9 @@ class RunChecks:
         torque_saturation: a tick is "saturated" when some |tau| >= this fraction of its limit.
         max_saturated_fraction: at most this fraction of the ticks may be saturated.
         max_qp_failures: failed QPs allowed (the previous torques are sent on a failure).
+        max_velocity_error_fraction: a dynamic gait (``wbid trot``): the error of the base
+            velocity averaged over a gait period against the command, RMS over the cruise, as a
+            fraction of the commanded speed (``velocity_err_fraction``).
     """
 
     min_distance_fraction: float = 0.9
@@ -57,6 +60,7 @@ class RunChecks:
     torque_saturation: float = 0.99
     max_saturated_fraction: float = 0.05
     max_qp_failures: int = 0
+    max_velocity_error_fraction: float = 0.1
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -135,6 +139,9 @@ def failed_checks(summary: Mapping, checks: RunChecks, kind: str = "walk") -> li
         slip = None  # an arm: no feet
     if slip in s and not (s[slip] <= c.max_foot_slip):
         out.append(f"{slip} {_mm(s[slip])} > {_mm(c.max_foot_slip)}")
+    vel = s.get("velocity_err_fraction")
+    if kind == "walk" and vel is not None and not (vel <= c.max_velocity_error_fraction):
+        out.append(f"velocity_err_fraction {_pct(vel)} > {_pct(c.max_velocity_error_fraction)}")
     if "tau_saturated_fraction" in s and not (s["tau_saturated_fraction"] <= c.max_saturated_fraction):
         out.append(f"|tau| >= {c.torque_saturation:g} limit on {_pct(s['tau_saturated_fraction'])} "
                    f"of the ticks > {_pct(c.max_saturated_fraction)}")

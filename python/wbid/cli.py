@@ -1,7 +1,9 @@
-"""Command line: ``wbid walk`` (simulated crawl), ``wbid stand`` (standing balance) and
-``wbid reach`` (a hand reaching while balancing).
+"""Command line: ``wbid walk`` (simulated crawl), ``wbid trot`` (a dynamic gait under a convex
+MPC, :mod:`wbid.trot_cli`), ``wbid stand`` (standing balance) and ``wbid reach`` (a hand reaching
+while balancing).
 
     wbid walk --robot hyq --distance 2 --plot walk.png --video walk.mp4
+    wbid trot --robot go2 --speed 1.0 --distance 10
     wbid walk --robot go2 --distance 0.5 --formulation full --solver eiquadprog --com-level force
     wbid stand --robot solo12 --duration 2
     wbid reach --robot talos --target 1.2 0 0.1 --compare --plot reach.png
@@ -106,6 +108,10 @@ def build_parser() -> argparse.ArgumentParser:
     from .soft.options import add_soft_arguments
 
     add_soft_arguments(w)  # --terrain soft|rigid, --contact-model compliant|rigid, --stiffness ...
+
+    from .trot_cli import add_trot_parser
+
+    add_trot_parser(sub, common, robots, solvers, default_solver)
 
     s = sub.add_parser("stand", parents=[common],
                        help="standing balance in MuJoCo; prints torques and contact forces")
@@ -273,6 +279,15 @@ def _prepare(args):
             except ValueError as e:
                 raise UsageError(f"--robot {config.name}: {e}") from e
         _standing_pose(config, hand)
+    if args.command == "trot":
+        from .trot_cli import check_trot
+
+        check_trot(args, config, UsageError, MAX_SIMULATED_SECONDS)
+        for path, suffixes, option in ((args.plot, (".png",), "--plot"), (args.video, (".mp4", ".gif"), "--video")):
+            if path is not None:
+                _check_path(path, suffixes, option)
+        if args.video is not None:
+            _check_video_backend(args.video)
     if args.command == "walk":
         if config.fixed_base:
             raise UsageError(f"--robot {config.name}: an arm does not walk (wbid reach --robot {config.name})")
@@ -381,7 +396,13 @@ def _reach(args, config) -> int:
     return EXIT_OK if result.ok else EXIT_FAILED
 
 
-_COMMANDS = {"walk": _walk, "stand": _stand, "reach": _reach}
+def _trot(args, config) -> int:
+    from .trot_cli import trot_command
+
+    return trot_command(args, config)
+
+
+_COMMANDS = {"walk": _walk, "trot": _trot, "stand": _stand, "reach": _reach}
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -19,6 +19,7 @@ import pathlib
 import sys
 import tomllib
 import xml.etree.ElementTree as ET
+from typing import Any, Optional
 
 import numpy as np
 
@@ -97,6 +98,10 @@ class ControllerGains:
     # A joint whose URDF Coulomb friction is this fraction of its effort limit or more is left to
     # its friction (not compensated: wbid.walk_controller).
     friction_lock_ratio: float = 0.5
+    # Tracking of planned contact forces (an MPC's: wbid.ContactForceTask per stance foot), 0 =
+    # off. Its error is the force's per unit mass (N/kg = m/s^2), so w_force = w_com weighs a
+    # force error as much as the CoM acceleration error it causes.
+    w_force: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -155,7 +160,11 @@ class RobotConfig:
         walk_controller: the walk's changes to ``controller`` (a ``[walk_controller]`` table of
             its fields): :attr:`walk_gains`.
         gait: gait defaults (a crawl's or a biped walk's).
+        trot: a dynamic gait's defaults (a ``[trot]`` table of :class:`wbid.gait.TrotParams` and
+            :class:`wbid.trot_mpc.MpcParams` fields, e.g. period, step_height, horizon).
+        trot_controller: the dynamic gait's changes to ``controller`` (:attr:`trot_gains`).
         checks: pass/fail thresholds of a simulated walk or stand (:mod:`wbid.checks`).
+        trot_checks: those of a dynamic gait (``[trot_checks]``, default :data:`TROT_CHECKS`).
         robots_dir: example-robot-data robots folder the relative paths refer to.
     """
 
@@ -180,6 +189,9 @@ class RobotConfig:
     walk_controller: tuple[tuple[str, float], ...] = ()
     gait: GaitParams = dataclasses.field(default_factory=GaitParams)
     checks: RunChecks = dataclasses.field(default_factory=RunChecks)
+    trot: tuple[tuple[str, Any], ...] = ()
+    trot_controller: tuple[tuple[str, float], ...] = ()
+    trot_checks: Optional[RunChecks] = None
     robots_dir: pathlib.Path = dataclasses.field(default_factory=example_robot_data_dir)
 
     @property
@@ -204,12 +216,36 @@ class RobotConfig:
         return dataclasses.replace(self.controller, **dict(self.walk_controller))
 
     @property
+    def trot_gains(self) -> ControllerGains:
+        """A dynamic gait's gains: ``controller`` with the ``trot_controller`` changes (e.g. the
+        MPC's forces tracked, ``w_force``)."""
+        return dataclasses.replace(self.controller, **dict(self.trot_controller))
+
+    @property
     def fixed_base(self) -> bool:
         return self.base == "fixed"
 
     @property
     def has_soles(self) -> bool:
         return self.foot_shape == "sole"
+
+
+#: The pass/fail thresholds of a dynamic gait (``wbid trot``) for a config without a
+#: ``[trot_checks]`` table: the CoM lags the commanded path by centimetres at speed (the command
+#: is tracked in velocity), so the CoM bounds are the walk's × ≈ 15.
+TROT_CHECKS = RunChecks(max_com_err_xy_rms=0.05, max_com_err_xy=0.1, max_foot_slip=0.03)
+
+
+def _trot_table(table, path) -> tuple:
+    """The ``[trot]`` table as sorted (key, value) pairs; unknown keys raise ValueError."""
+    from .gait.trot import TrotParams
+    from .trot_mpc import MpcParams
+
+    known = {f.name for f in dataclasses.fields(TrotParams)} | {f.name for f in dataclasses.fields(MpcParams)}
+    unknown = set(table) - known
+    if unknown:
+        raise ValueError(f"{path}: unknown keys in [trot]: {sorted(unknown)} (known: {sorted(known)})")
+    return tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in table.items()))
 
 
 def available_configs() -> list[str]:
@@ -221,7 +257,8 @@ def load_config(name_or_path: str | pathlib.Path) -> RobotConfig:
     """Load a robot configuration by bundled name ("hyq", "solo12", "go2") or TOML path.
 
     TOML layout: top-level keys of :class:`RobotConfig` (``foot_frames`` a list) plus optional
-    ``[controller]``, ``[walk_controller]``, ``[gait]``, ``[checks]``, ``[joints]`` and ``[reference_joints]`` tables;
+    ``[controller]``, ``[walk_controller]``, ``[gait]``, ``[trot]``, ``[trot_controller]``, ``[checks]``,
+    ``[trot_checks]``, ``[joints]`` and ``[reference_joints]`` tables;
     unknown or missing required keys raise ValueError, a ``reference`` the SRDF does not define
     raises KeyError. Every key: docs/robot_configs.md.
     """
@@ -239,6 +276,12 @@ def load_config(name_or_path: str | pathlib.Path) -> RobotConfig:
     dataclasses.replace(controller, **walk_controller)  # unknown keys: TypeError now
     data["walk_controller"] = tuple(sorted((k, float(v)) for k, v in walk_controller.items()))
     gait = GaitParams(**data.pop("gait", {}))
+    trot_controller = data.pop("trot_controller", {})
+    dataclasses.replace(controller, **trot_controller)  # unknown keys: TypeError now
+    data["trot_controller"] = tuple(sorted((k, float(v)) for k, v in trot_controller.items()))
+    data["trot"] = _trot_table(data.pop("trot", {}), path)
+    if "trot_checks" in data:
+        data["trot_checks"] = RunChecks.from_table(data.pop("trot_checks"), source=path)
     checks = RunChecks.from_table(data.pop("checks", {}), source=path)  # pass/fail thresholds
     joints = JointOverrides.from_table(data.pop("joints", {}), source=path)
     fields = {f.name for f in dataclasses.fields(RobotConfig)}

@@ -25,9 +25,9 @@ from .stand import _make_sim, fall_reason, run_stand, settled_configuration
 from .walk_controller import GRAVITY, WalkController, joint_damping
 from .walk_log import WalkLog, log_every, walk_log_shapes
 from .walk_loop import CommandPath, com_offset_profile, plant_row, progress_bar, tick_row
-from .walk_metrics import DcmError, WalkMetrics
-from .walk_planning import crawl_params, is_biped, make_planner
-from .walk_results import StandResult, WalkResult, _config_checks, _walk_summary, format_summary
+from .walk_metrics import DcmError, VelocityError, WalkMetrics
+from .walk_planning import crawl_params, is_biped, is_dynamic, make_planner
+from .walk_results import StandResult, WalkResult, _config_checks, _trot_checks, _walk_summary, format_summary
 
 __all__ = [
     "WalkController",
@@ -43,8 +43,7 @@ __all__ = [
 
 
 # The per-tick values WalkMetrics.update takes (all from the plant, but the controller's forces).
-_METRIC_INPUTS = ("t", "com", "com_ref", "base_pos", "base_rpy", "feet", "foot_omega", "swing_foot",
-                  "swing_ref", "stance", "load", "contact", "forces", "ctrl_forces", "tau", "qp_ok",
+_METRIC_INPUTS = ("t", "com", "com_ref", "base_pos", "base_rpy", "feet", "foot_omega", "swing_refs", "stance", "load", "contact", "forces", "ctrl_forces", "tau", "qp_ok",
                   "step_time")
 
 
@@ -113,6 +112,7 @@ def run_walk(
     max_time: Optional[float] = None,
     max_log_rows: int = 50_000,
     push_recovery: bool = True,
+    gait: Optional[str] = None,
 ) -> WalkResult:
     """Simulate a walk of ``distance`` metres (or ``steps`` foot steps; a crawl rounds them up
     to whole gait cycles) straight ahead (or turning, ``gait_overrides={"yaw_rate": ...}``) on
@@ -199,7 +199,7 @@ def run_walk(
                                  max_time)
     config = load_config(config_name) if isinstance(config_name, str) else config_name
     sim = _make_sim(config, sim)
-    gains = gains if gains is not None else config.walk_gains
+    gains = gains if gains is not None else (config.walk_gains if gait is None else config.trot_gains)
     ckw = dict(formulation=formulation, solver=solver, com_level=com_level, gains=gains,
                force_regularization=force_regularization, friction_margin=friction_margin)
     if priorities:  # (only then: a controller_factory need not know the keyword)
@@ -225,12 +225,17 @@ def run_walk(
 
     overrides = dict(step_length=step_length, step_height=step_height, swing_duration=swing_duration)
     overrides.update(gait_overrides or {})
-    planner = make_planner(config, feet0, com0, distance=distance, steps=steps, **overrides)
+    planner = make_planner(config, feet0, com0, distance=distance, steps=steps, gait=gait, **overrides)
     params = planner.params
     from .gait.push_recovery import PushRecovery, controller_state
 
     recovery = None  # detector, step adjustment, re-plan
-    if push_recovery:
+    mpc = None  # a dynamic gait's convex MPC: its forces for the controller's force tasks
+    if is_dynamic(planner):
+        from .trot_mpc import TrotMpc, base_state, single_body_inertia
+
+        mpc = TrotMpc(planner, wc.mass, single_body_inertia(wc), wc.mu, planner.mpc_params)
+    elif push_recovery:
         from .gait.biped_push_recovery import BipedPushRecovery
 
         recovery = BipedPushRecovery(planner) if is_biped(config) else PushRecovery(planner)
@@ -252,9 +257,11 @@ def run_walk(
     bar = progress_bar(progress, n_ticks, config.name)
     shapes = walk_log_shapes(nfeet, wc.robot.na)
     log = WalkLog(n_ticks, shapes, log_every(n_ticks, max_log_rows))
+    checks = _config_checks(config) if mpc is None else _trot_checks(config)
     metrics = WalkMetrics(nfeet, wc.robot.effort_limit, float(config.foot_radius), dt,
-                          wc.mass * GRAVITY, _config_checks(config).torque_saturation, n_ticks)
-    dcm = DcmError(planner.omega) if is_biped(config) else None
+                          wc.mass * GRAVITY, checks.torque_saturation, n_ticks)
+    dcm = DcmError(planner.omega) if is_biped(config) and mpc is None else None
+    velocity = VelocityError(planner.gait.period, dt, math.hypot(params.speed, params.lateral_speed)) if mpc else None
     support, support_t = [], []
     last_phase = None
     touchdowns = []
@@ -270,6 +277,8 @@ def run_walk(
             t = tick * dt
             tp = t  # plan time
             q, v = sim.state() if source is None else source.state()
+            if mpc is not None:  # the state the footholds and the MPC start from
+                mpc.observe(tp, *base_state(wc))
             ref = planner.reference(tp)
             # the last step's contacts and feet (the touchdown detector's 1 ms-old view)
             touching = ({f: c[0] for f, c in sim.foot_contacts().items()} if source is None
@@ -277,17 +286,23 @@ def run_walk(
             feet_pos = sim.foot_positions()
 
             # early touchdown (the sim's contact, or the estimated one) in the second half of the swing
-            ph = ref.phase
-            if (early_touchdown and ph.kind == "swing" and ref.swing_foot is not None
-                    and tp - ph.t0 > 0.5 * ph.duration and touching[ref.swing_foot]):
-                foot = ref.swing_foot  # where the controller believes it is, with an estimator
-                at = (feet_pos[foot] if source is None
+            landed = False
+            for foot in planner.touchdown_candidates(tp) if early_touchdown else ():
+                if not touching[foot]:
+                    continue
+                at = (feet_pos[foot] if source is None  # where the controller believes it is
                       else np.array(wc.ctrl.state.frame_position(wc.foot_ids[foot])))
+                ph = ref.phase
+                early = tp - ph.t0 - ph.duration if mpc is None else -planner.schedule.time_to_touchdown(foot, tp)
                 if planner.touchdown(foot, tp, at):
-                    touchdowns.append((tp, ref.swing_foot, tp - ph.t0 - ph.duration))
-                    ref = planner.reference(tp)
+                    touchdowns.append((tp, foot, early))
+                    landed = True
+            if landed:
+                ref = planner.reference(tp)
             if recovery is not None and path.due(tick):  # capture point from the controller's state
                 ref = recovery.update(tp, ref, *controller_state(wc)) or ref
+            if mpc is not None:
+                ref = mpc.plan(tp, ref)
             if ref.phase is not last_phase:
                 last_phase = ref.phase
                 support.append(np.array(ref.support_polygon))
@@ -309,6 +324,8 @@ def run_walk(
             if dcm is not None:
                 dv = ref.com_vel if offset is None else ref.com_vel + offset[1]
                 dcm.update(row["com"], sim.com_velocity(), cref, dv)
+            if velocity is not None:
+                velocity.update(sim.com_velocity(), ref.com_vel)
             if log.due(tick):
                 log.record(**row, base_height=row["base_pos"][2], com_vel=np.array(wc.ctrl.state.com_velocity),
                            solve_time=float(sol.timings.solve))
@@ -347,10 +364,13 @@ def run_walk(
         summary.update(recovery.summary())
     if dcm is not None:
         summary.update(dcm.summary())
+    if mpc is not None:
+        summary.update(velocity.summary())
+        summary.update(mpc.summary())
     result = WalkResult(
         robot=config.name, formulation=str(formulation), solver=wc.settings.solver, com_level=com_level,
         params=params, feet_names=feet_names, effort_limit=np.array(wc.robot.effort_limit),
-        logs=logs, summary=summary, video_path=video_path, checks=_config_checks(config),
+        logs=logs, summary=summary, video_path=video_path, checks=checks,
     )
     if plot is not None:
         from .plots import plot_walk

@@ -218,6 +218,7 @@ class WalkController:
                 self.robot, name="upper_posture", weight=g.w_upper_posture,
                 joints=_upper_body_joints(self.urdf_text, self.feet), kp=g.kp_posture, kd=g.kd_posture)
         self.contacts = {f: self._make_contact(f) for f in self.feet}
+        self.force_tasks: dict = {}  # ContactForceTask per foot, made when a plan has forces
         self.priorities = bool(priorities)
         if self.priorities:
             for level, tasks in enumerate(([self.com_task], self.swing_tasks.values(),
@@ -356,6 +357,8 @@ class WalkController:
                     self.touch_down(f, np.array(st.frame_position(self.foot_ids[f])), load=ref.load[f],
                                     rotation=np.array(st.frame_rotation(self.foot_ids[f])))
                 self.contacts[f].set_normal_force_bounds(0.0, max(0.0, min(1.0, ref.load[f])) * self.f_nominal)
+                if ref.forces is not None and f in ref.forces:
+                    self._force_task(f).set_reference(np.asarray(ref.forces[f], dtype=float))
             else:
                 if not self.in_swing(f):
                     self.lift_off(f)
@@ -365,7 +368,10 @@ class WalkController:
                         np.array(self.ctrl.state.frame_position(self.foot_ids[f])) - start
                         if start is not None else np.zeros(3)
                     )
-                if ref.swing_foot == f and ref.swing_pos is not None:
+                if ref.swings is not None and f in ref.swings:  # several feet swing (a trot)
+                    p, v, a = ref.swings[f]
+                    self.swing_tasks[f].set_reference(p, None, np.r_[v, 0.0, 0.0, 0.0], np.r_[a, 0.0, 0.0, 0.0])
+                elif ref.swing_foot == f and ref.swing_pos is not None:
                     p, v, a = self._swing_reference(f, ref)
                     R, w, dw = None, np.zeros(3), np.zeros(3)
                     if self.config.has_soles:  # flat, turning with the planner's yaw
@@ -373,6 +379,21 @@ class WalkController:
                         R = _rot_z(yaw - self.heading0) @ self.foot_rotation0[f]
                         w, dw = np.array([0.0, 0.0, rate]), np.array([0.0, 0.0, acc])
                     self.swing_tasks[f].set_reference(p, R, np.concatenate([v, w]), np.concatenate([a, dw]))
+
+    def _force_task(self, foot: str):
+        """The force task of ``foot``'s contact (added at its first use; void while the foot
+        swings). Weight ``w_force / m²``: the error per unit mass, as the CoM's."""
+        import wbid
+
+        task = self.force_tasks.get(foot)
+        if task is None:
+            if self.config.has_soles:
+                raise ValueError("planned contact forces are for point feet (a sole's would be a wrench)")
+            task = wbid.ContactForceTask(foot, 3, name=f"force_{foot}", weight=self.gains.w_force / self.mass**2)
+            self.force_tasks[foot] = task
+        if not self.ctrl.has_task(task.name):
+            self.ctrl.add_task(task)
+        return task
 
     def _swing_reference(self, foot: str, ref: GaitReference):
         """Planner swing reference plus the lift-off offset (actual foot position at lift-off −

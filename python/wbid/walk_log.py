@@ -57,7 +57,7 @@ def walk_log_shapes(n_feet: int, na: int) -> dict:
     return {
         "t": ((), f), "com": ((3,), f), "com_ref": ((3,), f), "com_vel": ((3,), f),
         "base_pos": ((3,), f), "base_height": ((), f), "base_rpy": ((3,), f),
-        "feet": ((n_feet, 3), f), "foot_omega": ((n_feet, 3), f), "swing_ref": ((3,), f),
+        "feet": ((n_feet, 3), f), "foot_omega": ((n_feet, 3), f), "swing_ref": ((3,), f), "swing_refs": ((n_feet, 3), f),
         "swing_foot": ((), i), "stance": ((n_feet,), b), "load": ((n_feet,), f),
         "contact": ((n_feet,), b), "forces": ((n_feet, 3), f), "ctrl_forces": ((n_feet, 3), f),
         "tau": ((na,), f), "qp_ok": ((), b), "step_time": ((), f), "solve_time": ((), f),

@@ -37,14 +37,18 @@ def tick_row(wc, ref, q_true, com_ref, tau, sol) -> dict:
     log channels): the plant's base (``q_true``), the references, the controller's forces and
     torques. The plant's CoM, feet and contacts come after ``sim.step`` (:func:`plant_row`)."""
     feet = wc.feet
-    swinging = ref.swing_foot is not None and wc.in_swing(ref.swing_foot)
+    # every swinging foot's task reference (planner + lift-off offset; NaN: not swinging)
+    swing_refs = np.full((len(feet), 3), np.nan)
+    for j, f in enumerate(feet):
+        if wc.in_swing(f) and (f == ref.swing_foot or (ref.swings is not None and f in ref.swings)):
+            swing_refs[j] = wc.swing_tasks[f].position_reference
     cf = wc.ctrl.contact_forces() if sol.has_command else {}
     from .sim.conversions import base_rpy  # here: importing wbid.sim loads MuJoCo
 
     return dict(
         t=ref.t, com_ref=np.array(com_ref), base_pos=q_true[:3].copy(), base_rpy=base_rpy(q_true),
-        # the swing task's reference (planner + lift-off offset)
-        swing_ref=(np.array(wc.swing_tasks[ref.swing_foot].position_reference) if swinging
+        swing_refs=swing_refs,
+        swing_ref=(swing_refs[feet.index(ref.swing_foot)] if ref.swing_foot is not None
                    else np.full(3, np.nan)),
         swing_foot=feet.index(ref.swing_foot) if ref.swing_foot is not None else -1,
         stance=np.array([f in ref.stance for f in feet]),

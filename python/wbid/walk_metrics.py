@@ -12,7 +12,7 @@ import numpy as np
 
 from . import checks as _checks
 
-__all__ = ["WalkMetrics", "DcmError"]
+__all__ = ["WalkMetrics", "DcmError", "VelocityError"]
 
 
 class DcmError:
@@ -33,6 +33,40 @@ class DcmError:
 
     def summary(self) -> dict:
         return {"dcm_err_xy_max": self.max, "dcm_err_xy_rms": float(np.sqrt(self.sq / max(self.n, 1)))}
+
+
+class VelocityError:
+    """A dynamic gait's velocity tracking: the horizontal CoM velocity (MuJoCo's) against the
+    command, both averaged over the last gait ``period`` (the trot's own oscillation within a
+    stride is not an error), over the ticks where the command is at cruise (>= 99 % of
+    ``speed``); RMS and max, and the RMS as a fraction of the speed."""
+
+    def __init__(self, period: float, dt: float, speed: float):
+        self.n = max(1, int(round(period / dt)))
+        self.speed = float(speed)
+        self.buf = np.zeros((self.n, 2))
+        self.k = 0
+        self.count, self.max, self.sq, self.inst_sq = 0, 0.0, 0.0, 0.0
+
+    def update(self, com_vel, com_vel_ref) -> None:
+        e = np.asarray(com_vel, float)[:2] - np.asarray(com_vel_ref, float)[:2]
+        self.buf[self.k % self.n] = e
+        self.k += 1
+        if self.speed <= 0 or np.hypot(*np.asarray(com_vel_ref)[:2]) < 0.99 * self.speed or self.k < self.n:
+            return
+        d = float(np.hypot(*self.buf.mean(axis=0)))
+        self.count += 1
+        self.max = max(self.max, d)
+        self.sq += d * d
+        self.inst_sq += float(e @ e)
+
+    def summary(self) -> dict:
+        if self.count == 0:
+            return {"velocity_err_rms": None, "velocity_err_max": None, "velocity_err_fraction": None,
+                    "velocity_err_instant_rms": None}
+        rms = float(np.sqrt(self.sq / self.count))
+        return {"velocity_err_rms": rms, "velocity_err_max": self.max, "velocity_err_fraction": rms / self.speed,
+                "velocity_err_instant_rms": float(np.sqrt(self.inst_sq / self.count))}
 
 
 class _Extent:
@@ -84,16 +118,17 @@ class WalkMetrics:
         self.t0 = None
         self.base_first = self.base_last = None
 
-    def update(self, t, com, com_ref, base_pos, base_rpy, feet, foot_omega, swing_foot, swing_ref,
-               stance, load, contact, forces, ctrl_forces, tau, qp_ok, step_time) -> None:
+    def update(self, t, com, com_ref, base_pos, base_rpy, feet, foot_omega, swing_refs, stance, load, contact, forces, ctrl_forces, tau, qp_ok, step_time) -> None:
         self.n += 1
         e = np.asarray(com) - np.asarray(com_ref)
         exy, e3 = float(np.hypot(e[0], e[1])), float(np.linalg.norm(e))
         self.exy_max, self.e3_max = max(self.exy_max, exy), max(self.e3_max, e3)
         self.exy_sq += exy * exy
         self.e3_sq += e3 * e3
-        if swing_foot >= 0:
-            self.swing_err = max(self.swing_err, float(np.linalg.norm(feet[swing_foot] - swing_ref)))
+        swinging = ~np.isnan(swing_refs[:, 0])  # (n_feet, 3) swing task references, NaN: no swing
+        if swinging.any():
+            err = np.linalg.norm(np.asarray(feet)[swinging] - swing_refs[swinging], axis=1)
+            self.swing_err = max(self.swing_err, float(err.max()))
         tau = np.asarray(tau, float)
         self.tau_abs = np.maximum(self.tau_abs, np.abs(tau))
         self.saturated += bool(_checks.saturated_fraction(tau[None], self.limit, self.saturation) > 0)

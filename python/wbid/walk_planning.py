@@ -1,6 +1,7 @@
 """The walk's planner from a robot config: a crawl (:class:`wbid.gait.CrawlPlanner`) for four or
-more point feet, a biped walk (:class:`wbid.gait.BipedPlanner`) for two soles; the gait
-parameters from the config's ``[gait]`` table, then the caller's overrides."""
+more point feet, a biped walk (:class:`wbid.gait.BipedPlanner`) for two soles, a dynamic gait
+(:class:`wbid.gait.TrotPlanner`: trot, pace, bound) when asked for; the gait parameters from the
+config's ``[gait]`` (``[trot]``) table, then the caller's overrides."""
 
 from __future__ import annotations
 
@@ -10,7 +11,10 @@ from typing import Any, Optional
 from .gait import BipedParams, BipedPlanner, CrawlParams, CrawlPlanner
 from .robots import RobotConfig
 
-__all__ = ["crawl_params", "biped_params", "is_biped", "make_planner"]
+__all__ = ["crawl_params", "biped_params", "trot_params", "is_biped", "is_dynamic", "make_planner", "DYNAMIC_GAITS"]
+
+#: The gaits :class:`~wbid.gait.TrotPlanner` plans (under the convex MPC, :mod:`wbid.trot_mpc`).
+DYNAMIC_GAITS = ("trot", "pace", "bound")
 
 # Overrides a biped walk does not have (the crawl's CoM shifts between steps).
 _CRAWL_ONLY = ("com_shift_duration", "com_margin")
@@ -68,13 +72,58 @@ def biped_params(config: RobotConfig, distance: Optional[float] = None, steps: O
     return BipedParams(**kw)
 
 
+def is_dynamic(planner) -> bool:
+    """A dynamic gait's planner (its forces come from the MPC)."""
+    from .gait.trot import TrotPlanner
+
+    return isinstance(planner, TrotPlanner)
+
+
+def trot_params(config: RobotConfig, distance: Optional[float] = None, gait: str = "trot", **overrides):
+    """(:class:`~wbid.gait.TrotParams`, :class:`~wbid.trot_mpc.MpcParams`) from ``config.trot``
+    then ``overrides`` (fields of either; None values are ignored); ``distance`` (m). The MPC's
+    step is the gait period over its horizon unless given (the horizon then spans one period:
+    shorter, the diagonal support's roll and sway were not caught, :mod:`wbid.trot_mpc`)."""
+    import dataclasses
+
+    from .gait.trot import TrotParams
+    from .trot_mpc import MpcParams
+
+    kw = dict(config.trot)
+    kw.update({k: v for k, v in overrides.items() if v is not None})
+    names = {f.name for f in dataclasses.fields(MpcParams)}
+    mpc_kw = {k: kw.pop(k) for k in list(kw) if k in names}
+    unknown = set(kw) - {f.name for f in dataclasses.fields(TrotParams)}
+    if unknown:
+        raise ValueError(f"unknown dynamic-gait parameters {sorted(unknown)}")
+    kw["gait"] = gait
+    kw["distance"] = None if distance is None else float(distance)
+    params = TrotParams(**kw)
+    if "dt" not in mpc_kw:
+        mpc_kw["dt"] = params.resolved_gait().period / int(mpc_kw.get("horizon", MpcParams.horizon))
+    return params, MpcParams(**mpc_kw)
+
+
 def make_planner(config: RobotConfig, feet: dict, com, distance: Optional[float] = None,
-                 steps: Optional[int] = None, **overrides):
+                 steps: Optional[int] = None, gait: Optional[str] = None, **overrides):
     """The planner of ``config``'s walk from the feet's positions ``feet`` and the CoM ``com``:
     ``distance`` m straight ahead (or turning with ``yaw_rate``), or ``steps`` foot steps (a
     crawl rounds them up to whole gait cycles). Raises ValueError for parameters the gait
-    cannot plan."""
+    cannot plan. ``gait``: one of :data:`DYNAMIC_GAITS` for a dynamic gait (a quadruped's; its
+    planner, the MPC's params are ``planner.mpc_params``), None the robot's walk."""
     names = tuple(config.foot_frames)
+    if gait is not None:
+        from .gait.trot import TrotPlanner
+
+        if gait not in DYNAMIC_GAITS:
+            raise ValueError(f"unknown gait {gait!r} (dynamic gaits: {', '.join(DYNAMIC_GAITS)})")
+        if len(names) != 4 or config.has_soles:
+            raise ValueError(f"a {gait} needs four point feet; robot {config.name!r} has {len(names)}"
+                             + (" soles" if config.has_soles else " feet"))
+        params, mpc = trot_params(config, distance=distance, gait=gait, **overrides)
+        planner = TrotPlanner(names, feet, com, params)
+        planner.mpc_params = mpc
+        return planner
     if is_biped(config):
         params = biped_params(config, distance=distance, steps=steps, **overrides)
         if params.pendulum_height is None:  # the height the walk lowers the CoM to first

@@ -45,7 +45,8 @@ class WalkResult(_Judged):
     ``logs`` (numpy arrays, one row per control tick, ``nf`` feet in ``feet_names`` order):
     t (plan time), com (MuJoCo's robot CoM), com_ref, com_vel, base_pos, base_height,
     feet (n, nf, 3: MuJoCo foot sites), foot_omega (n, nf, 3: foot angular velocities, world),
-    swing_ref (n, 3: the swing task's reference, NaN when no foot swings), swing_foot (index in
+    swing_ref (n, 3: the swing task's reference, NaN when no foot swings; swing_refs (n, nf, 3):
+    every foot's, NaN when it does not swing), swing_foot (index in
     ``feet_names`` or -1), stance and load (n, nf: planned), contact (n, nf: MuJoCo contact),
     forces (n, nf, 3: MuJoCo, ground on foot, world), ctrl_forces (n, nf, 3: the QP's),
     tau (n, na: torques sent), qp_ok (n), step_time and solve_time (n, µs: ``sol.timings``),
@@ -139,11 +140,18 @@ def _config_checks(config) -> _checks.RunChecks:
     return getattr(config, "checks", None) or _checks.RunChecks()
 
 
+def _trot_checks(config) -> _checks.RunChecks:
+    """A dynamic gait's thresholds: the config's ``[trot_checks]``, else :data:`wbid.robots.TROT_CHECKS`."""
+    from .robots import TROT_CHECKS
+
+    return getattr(config, "trot_checks", None) or TROT_CHECKS
+
+
 def _distance_fraction(base_pos: np.ndarray, planner) -> Optional[float]:
     """Base displacement along the planned one (xy, start to end of the plan), as a fraction of
     it; None when the plan does not move. A turning walk's planned displacement is the chord of
     its arc, so this is not fooled by the heading (unlike the x displacement)."""
-    planned = planner.pose(planner.n_cycles)[0] - planner.pose(0)[0]
+    planned = planner.planned_chord()
     norm2 = float(planned @ planned)
     if norm2 < 1e-12 or len(base_pos) == 0:
         return None
@@ -160,7 +168,7 @@ def _walk_summary(metrics, logs, wc, planner, fell, fall_reason, wall, feet_name
     duration = float(metrics.t_last - metrics.t0) if metrics.n else 0.0
     return {
         "distance": distance,
-        "planned_distance": float(planner.params.step_length * planner.n_cycles),
+        "planned_distance": float(planner.planned_distance),
         "distance_fraction": _distance_fraction(np.array([base0, base1]), planner),
         "duration": duration,
         "mean_speed": distance / duration if duration > 0 else 0.0,

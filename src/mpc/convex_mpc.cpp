@@ -43,6 +43,11 @@ ConvexMpc::ConvexMpc(int n_feet, const ConvexMpcSettings& s) : n_feet_(n_feet), 
   solver_ = make_solver(s.solver);  // throws for an unknown name
   const int N = s.horizon, nu = 3 * n_feet, nU = nu * N;
   Ad_ = MatrixXd::Identity(mpc_detail::kNx, mpc_detail::kNx);
+  Ac_ = MatrixXd::Zero(mpc_detail::kNx, mpc_detail::kNx);
+  Phi_ = Ac_;
+  power_ = Ac_;
+  term_ = Ac_;
+  Bc_ = MatrixXd::Zero(mpc_detail::kNx, nu);
   Bd_ = MatrixXd::Zero(mpc_detail::kNx, nU);
   Aqp_ = MatrixXd::Zero(mpc_detail::kNx * N, mpc_detail::kNx);
   Bqp_ = MatrixXd::Zero(mpc_detail::kNx * N, nU);
@@ -90,18 +95,39 @@ void ConvexMpc::build(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, 
   Matrix3d Rz;
   Rz << c, -sn, 0, sn, c, 0, 0, 0, 1;
   const Matrix3d I_inv = (Rz * s.inertia * Rz.transpose()).inverse();
+  // Continuous model about the state's CoM p_0 (the linearisation point, MIT's lever arms
+  // r_i = p_foot,i − p_0). The torque about the moving CoM p is Σ (p_foot,i − p) × f_i =
+  // Σ r_i × f_i + (Σ f_i) × (p − p_0) ≈ Σ r_i × f_i + m g e_z × (p − p_0) (the forces near the
+  // weight): without that term a CoM offset's roll / pitch torque goes unmodelled (1 cm of
+  // lateral offset ≈ 15 rad/s² of roll on a 15 kg robot) and a trot in place diverged in roll.
+  const Vector3d p0 = x0.segment<3>(3);
+  const Matrix3d ez = mpc_detail::skew(Vector3d::UnitZ());
+  Ac_.setZero();
+  Ac_.block<3, 3>(0, 6) = Rz.transpose();                   // Θ̇ = R_zᵀ ω
+  Ac_.block<3, 3>(3, 9).setIdentity();                      // ṗ = v
+  Ac_.block<3, 3>(6, 3) = I_inv * ez * (s.mass * s.gravity);  // ω̇ += I⁻¹ m g e_z × p ...
+  Ac_.block<3, 1>(6, 12) = I_inv * ez * p0 * s.mass;       // ... − I⁻¹ m g e_z × p_0 (x_13 = −g)
+  Ac_(11, 12) = 1.0;                                        // v̇_z += x_13
+  // Exact discretization for forces held over a step (zero-order hold): A is nilpotent (x_13 → v
+  // → p → ω → Θ, A⁵ = 0), so e^{A dt} = Σ_{j<5} (A dt)^j / j! and B_d = Φ B with
+  // Φ = Σ_{j<5} A^j dt^{j+1} / (j+1)!, both exact.
   Ad_.setIdentity();
-  Ad_.block<3, 3>(0, 6) = Rz.transpose() * dt;  // Θ̇ = R_zᵀ ω
-  Ad_.block<3, 3>(3, 9) = Matrix3d::Identity() * dt;  // ṗ = v
-  Ad_(11, 12) = dt;  // v̇_z += x_13 = −g
-  for (int k = 0; k < N; ++k) {  // B_k: the lever arms about the reference CoM of step k
-    const Vector3d p_ref = x_ref.col(k).segment<3>(3);
-    for (int i = 0; i < F; ++i) {
-      const Vector3d r = feet.col(i) - p_ref;
-      Bd_.block<3, 3>(6, k * nu + 3 * i) = I_inv * mpc_detail::skew(r) * dt;
-      Bd_.block<3, 3>(9, k * nu + 3 * i) = Matrix3d::Identity() * (dt / s.mass);
-    }
+  Phi_ = MatrixXd::Identity(mpc_detail::kNx, mpc_detail::kNx) * dt;  // (preallocated size: no heap)
+  power_.setIdentity();
+  double factor = 1.0;
+  for (int j = 1; j < 5; ++j) {
+    term_.noalias() = power_ * Ac_;
+    power_ = term_;
+    factor *= dt / j;
+    Ad_ += power_ * factor;
+    Phi_ += power_ * (factor * dt / (j + 1));
   }
+  for (int i = 0; i < F; ++i) {  // the same forces-to-state map at every step
+    Bc_.block<3, 3>(6, 3 * i) = I_inv * mpc_detail::skew(feet.col(i) - p0);
+    Bc_.block<3, 3>(9, 3 * i) = Matrix3d::Identity() / s.mass;
+  }
+  Bd_.leftCols(nu).noalias() = Phi_ * Bc_;
+  for (int k = 1; k < N; ++k) Bd_.middleCols(k * nu, nu) = Bd_.leftCols(nu);
   // Condensing: x_{k+1} = A^{k+1} x0 + Σ_{j<=k} A^{k−j} B_j u_j.
   Aqp_.topRows<mpc_detail::kNx>() = Ad_;
   for (int k = 1; k < N; ++k) Aqp_.middleRows<mpc_detail::kNx>(k * mpc_detail::kNx).noalias() = Ad_ * Aqp_.middleRows<mpc_detail::kNx>((k - 1) * mpc_detail::kNx);

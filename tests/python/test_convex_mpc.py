@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import wbid
-from wbid.gait import GAITS, GaitSchedule
+from wbid.gait import GAITS, Gait, GaitSchedule
+from wbid.trot_mpc import MpcParams
 
 proxsuite = pytest.importorskip("proxsuite")
 
@@ -38,24 +39,35 @@ def problem(s, rng):
 
 
 def numpy_model(s, x0, xref, feet):
-    """(A_d, [B_k]) of the header's model: x = [rpy, p, omega, v, -g]."""
+    """(A_d, [B_k]) of the header's model, x = [rpy, p, omega, v, -g]: the continuous one written
+    out (about the state's CoM p_0, with the weight's moment m g e_z x (p - p_0)) and discretized
+    for forces held over each step by the matrix exponential of [[A, B], [0, 0]] dt (scipy), not
+    by the finite sums the C++ uses."""
+    from scipy.linalg import expm
+
     c, sn = math.cos(x0[2]), math.sin(x0[2])
     Rz = np.array([[c, -sn, 0], [sn, c, 0], [0, 0, 1]])
     I_inv = np.linalg.inv(Rz @ INERTIA @ Rz.T)
-    A = np.eye(13)
-    A[0:3, 6:9] += Rz.T * s.dt
-    A[3:6, 9:12] += np.eye(3) * s.dt
-    A[11, 12] += s.dt
-    Bs = []
-    for k in range(s.horizon):
-        B = np.zeros((13, 12))
-        for i in range(4):
-            r = feet[:, i] - xref[3:6, k]
-            S = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
-            B[6:9, 3 * i:3 * i + 3] = I_inv @ S * s.dt
-            B[9:12, 3 * i:3 * i + 3] = np.eye(3) * s.dt / MASS
-        Bs.append(B)
-    return A, Bs
+    p0 = x0[3:6]
+
+    def skew(r):
+        return np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
+
+    A = np.zeros((13, 13))
+    A[0:3, 6:9] = Rz.T
+    A[3:6, 9:12] = np.eye(3)
+    A[11, 12] = 1.0
+    # ω̇ = I⁻¹ m g e_z x (p - p_0), the gravity state x_13 = -g carrying the constant part
+    A[6:9, 3:6] = I_inv @ skew([0, 0, 1]) * MASS * s.gravity
+    A[6:9, 12] = I_inv @ skew([0, 0, 1]) @ p0 * MASS  # times x_13 = -g: -I⁻¹ m g e_z x p_0
+    B = np.zeros((13, 12))
+    for i in range(4):
+        B[6:9, 3 * i:3 * i + 3] = I_inv @ skew(feet[:, i] - p0)
+        B[9:12, 3 * i:3 * i + 3] = np.eye(3) / MASS
+    M = np.zeros((25, 25))
+    M[:13, :13], M[:13, 13:] = A, B
+    E = expm(M * s.dt)
+    return E[:13, :13], [E[:13, 13:]] * s.horizon
 
 
 def rollout(A, Bs, x0, U, g):
@@ -119,8 +131,9 @@ def test_the_plan_carries_the_weight_inside_the_pyramids():
     fz = F[:, 2, :]
     assert np.all(fz >= -1e-9) and np.all(fz <= FMAX + 1e-9)
     assert np.all(np.abs(F[:, :2, :]) <= MU * fz[:, None, :] + 1e-9)
-    # holding the pose: the first force carries the weight (the later ones are cheaper to shape)
-    assert fz[:, 0].sum() == pytest.approx(MASS * s.gravity, rel=1e-3)
+    # holding the pose: the forces carry the weight, on average over the horizon and at once
+    assert fz.sum(axis=0).mean() == pytest.approx(MASS * s.gravity, rel=5e-2)
+    assert fz[:, 0].sum() == pytest.approx(MASS * s.gravity, rel=1e-2)
 
 
 def test_bad_settings_and_inputs_are_refused():
@@ -139,3 +152,50 @@ def test_bad_settings_and_inputs_are_refused():
         mpc.solve(np.zeros(12), np.zeros((12, 3)), np.ones((s.horizon, 4)), FEET)
     with pytest.raises(ValueError, match="non-finite"):
         mpc.solve(np.full(12, np.nan), np.zeros((12, s.horizon)), np.ones((s.horizon, 4)), FEET)
+
+
+def _rotation(w, dt):
+    """exp([w dt]x) by Rodrigues' formula."""
+    th = float(np.linalg.norm(w)) * dt
+    if th == 0.0:
+        return np.eye(3)
+    k = w / np.linalg.norm(w)
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(th) * K + (1 - math.cos(th)) * K @ K
+
+
+def test_closed_loop_trot_in_place_on_the_rigid_body_keeps_it_upright():
+    """The MPC re-planned every 10 ms on a rigid body simulated at 1 ms (Newton-Euler, exact
+    rotations, forces held between solves), trotting in place (its horizon one 0.3 s period) from
+    0.05 rad of roll and 1 cm of lateral offset: both die out. (Without the weight's moment about
+    the moving CoM in the model, the roll diverged to 1.9 rad within 2.4 s.)"""
+    _, s = make(horizon=10, dt=0.03, force_weight=1e-5)
+    s.state_weights = np.array(MpcParams.state_weights)  # the trot's defaults
+    mpc = wbid.ConvexMpc(4, s)
+    trot = GAITS["trot"]
+    sched = GaitSchedule(Gait("trot", 0.3, 0.5, trot.offsets), {0: "LF", 1: "RF", 2: "LH", 3: "RH"})
+    R = _rotation(np.array([1.0, 0, 0]), 0.05)
+    p, w, v = np.array([0.0, 0.01, 0.3]), np.zeros(3), np.zeros(3)
+    xref = np.zeros((12, s.horizon))
+    xref[5] = 0.3
+    dt, worst_roll, worst_y = 1e-3, 0.0, 0.0
+    for tick in range(3000):
+        t = tick * dt
+        if tick % 10 == 0:
+            rpy = [math.atan2(R[2, 1], R[2, 2]), -math.asin(R[2, 0]), math.atan2(R[1, 0], R[0, 0])]
+            assert mpc.solve(np.concatenate([rpy, p, w, v]), xref, sched.contact_table(t, s.dt, s.horizon).astype(float), FEET)
+            u = np.asarray(mpc.forces)[:, 0].reshape(4, 3)
+        on = [i in sched.stance(t) for i in range(4)]
+        force = sum(u[i] for i in range(4) if on[i])
+        torque = sum(np.cross(FEET[:, i] - p, u[i]) for i in range(4) if on[i])
+        Iw = R @ INERTIA @ R.T
+        w = w + dt * np.linalg.solve(Iw, torque - np.cross(w, Iw @ w))
+        v = v + dt * (force / MASS + np.array([0, 0, -s.gravity]))
+        p = p + dt * v
+        R = _rotation(w, dt) @ R
+        worst_y = max(worst_y, abs(p[1]))
+        if t > 1.0:
+            worst_roll = max(worst_roll, abs(math.atan2(R[2, 1], R[2, 2])))
+    assert worst_roll < 3e-3  # from 0.05 rad
+    assert worst_y < 0.015 and abs(p[1]) < 5e-3  # from 1 cm, no drift away
+    assert abs(p[2] - 0.3) < 5e-3

@@ -136,6 +136,7 @@ def test_mjcf_ant_stands():
     dynamics, the controller's forces)."""
     pytest.importorskip("gymnasium")
     out = run_python_example("mjcf_ant.py")
+    assert out["model_check"] == 1.0  # masses, inertias, joint order, limits checked at start
     assert out["mass_wbid"] == pytest.approx(out["mass_mujoco"], rel=1e-12)
     assert out["torso_drift"] < 2e-3 and out["foot_slip_max"] < 2e-3
     assert out["contact_fz_over_mg"] == pytest.approx(1.0, abs=1e-3)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from wbid.walk_log import WalkLog, log_every, walk_log_shapes
-from wbid.walk_metrics import WalkMetrics
+from wbid.walk_metrics import VelocityError, WalkMetrics
 
 R, DT = 0.02, 1e-3
 
@@ -16,7 +16,7 @@ def tick(m, t, feet, omega=None, contact=(True,), stance=(True,), tau=(0.0,), co
          com_ref=(0, 0, 0), forces=((0.0, 0.0, 100.0),)):
     m.update(t=t, com=np.array(com, float), com_ref=np.array(com_ref, float), base_pos=np.array([t, 0, 0.5]),
              base_rpy=np.zeros(3), feet=np.array(feet, float), foot_omega=np.zeros((1, 3)) if omega is None else omega,
-             swing_foot=-1, swing_ref=np.full(3, np.nan), stance=np.array(stance), load=np.ones(1),
+             swing_refs=np.full((1, 3), np.nan), stance=np.array(stance), load=np.ones(1),
              contact=np.array(contact), forces=np.array(forces, float), ctrl_forces=np.array(forces, float),
              tau=np.array(tau, float), qp_ok=True, step_time=10.0)
 
@@ -71,3 +71,19 @@ def test_log_is_bounded_and_decimated():
             log.record(t=k * 1e-3)
     t = log.arrays()["t"]
     assert len(t) == 50_000 and t[1] - t[0] == pytest.approx(7e-3)
+
+
+def test_velocity_error_averages_a_stride_and_counts_the_cruise_only():
+    """A velocity oscillating about the command within each period is tracked (error ≈ 0); a
+    constant 5 cm/s lag is 5 % of 1 m/s; ticks below the cruise speed do not count."""
+    period, dt = 0.3, 1e-3
+    wobble, lag = VelocityError(period, dt, 1.0), VelocityError(period, dt, 1.0)
+    for k in range(3000):
+        t = k * dt
+        ref = np.array([min(1.0, t), 0.0, 0.0])  # a ramp, then the cruise
+        wobble.update(ref + [0.2 * np.sin(2 * np.pi * t / period), 0.1 * np.cos(2 * np.pi * t / period), 0], ref)
+        lag.update(ref - [0.05, 0.0, 0.0], ref)
+    w, g = wobble.summary(), lag.summary()
+    assert w["velocity_err_rms"] < 1e-3 and w["velocity_err_instant_rms"] == pytest.approx(np.sqrt(0.2**2 / 2 + 0.1**2 / 2), rel=0.01)
+    assert g["velocity_err_fraction"] == pytest.approx(0.05) and g["velocity_err_max"] == pytest.approx(0.05)
+    assert VelocityError(period, dt, 0.0).summary()["velocity_err_rms"] is None  # no cruise: not measured

@@ -4,10 +4,12 @@
 // al. 2018), condensed into one dense QP over the feet's forces and solved by a wbid backend.
 //
 // State x = [Θ (roll, pitch, yaw); p; ω (world); v] (12) and the gravity as a 13th state, the
-// feet's forces f (3 per foot, world) as inputs; per horizon step k (length dt), with the yaw of
-// the reference and the feet's lever arms r_i = p_foot,i − p_ref,k:
-//   Θ̇ = R_z(ψ_k)ᵀ ω,   ṗ = v,   ω̇ = I_k⁻¹ Σ r_i × f_i (I_k = R_z I_body R_zᵀ),   v̇ = Σ f_i / m + g,
-// discretized x_{k+1} = (I + A_k dt) x_k + B_k dt u_k. Condensed, X = A_qp x_0 + B_qp U, and
+// feet's forces f (3 per foot, world) as inputs; linearised about the state's CoM p_0 (lever arms
+// r_i = p_foot,i − p_0, the yaw ψ_0, I = R_z I_body R_zᵀ) and the forces about the weight:
+//   Θ̇ = R_z(ψ_0)ᵀ ω,  ṗ = v,  ω̇ = I⁻¹ (Σ r_i × f_i + m g e_z × (p − p_0)),  v̇ = Σ f_i / m + g
+// (the e_z term: the forces' moment about the moving CoM; a CoM offset's roll and pitch torque),
+// discretized exactly for forces held over each step, x_{k+1} = e^{A dt} x_k + ∫₀^dt e^{A s} ds B u_k
+// (A⁵ = 0: finite sums). Condensed, X = A_qp x_0 + B_qp U, and
 //   min Σ_k ‖x_{k+1} − x_ref,k+1‖²_Q + Σ_k w_f ‖u_k‖²   s.t. each foot's force in its friction
 //   pyramid, 0 <= f_z <= f_max while in contact, f = 0 in the air.
 #include <memory>
@@ -71,6 +73,7 @@ class ConvexMpc {
   QpProblem qp_;
   QpResult result_;
   MatrixXd Ad_, Bd_;      // 13 x 13, (13 x 3 n_feet) x N (one block per step)
+  MatrixXd Ac_, Phi_, power_, term_, Bc_;  // the continuous model, its discretization's terms
   MatrixXd Aqp_, Bqp_;    // 13 N x 13, 13 N x 3 n_feet N
   MatrixXd P_, PA_, W_;   // the cost-to-go P_l (13 x 13), P_l A, P_l B_l (13 x 3 n_feet)
   VectorXd q_, s_, As_;   // the state weights (13), s_l, Aᵀ s_{l+1}

@@ -262,7 +262,10 @@ class GaitReference:
     the planned touchdown point. ``support_polygon`` is the CCW convex hull
     (k, 2) of the stance footholds. ``heading*`` is the base yaw reference. ``swing_yaw`` is
     (yaw, rate, acceleration) of a swinging sole (:class:`~wbid.gait.BipedPlanner`; None for a
-    point foot, whose orientation is free).
+    point foot, whose orientation is free). ``swings`` ({foot: (p, v, a)}): the trajectory of
+    every swinging foot when several swing at once (a trot's; None: only ``swing_foot``).
+    ``forces`` ({foot: (3,) N, world}): contact forces planned for the stance feet (an MPC's;
+    the controller tracks them with force tasks), or None.
     """
 
     t: float
@@ -282,6 +285,8 @@ class GaitReference:
     foot_targets: dict
     support_polygon: np.ndarray
     swing_yaw: Optional[tuple] = None
+    swings: Optional[dict] = None
+    forces: Optional[dict] = None
 
 
 def _rot(angle: float) -> np.ndarray:

@@ -32,6 +32,23 @@ class PhasedPlan:
         """Footholds at the end of the plan."""
         return {n: np.array(f, dtype=float) for n, f in self._phases[-1].footholds.items()}
 
+    @property
+    def planned_distance(self) -> float:
+        """The planned advance (m): the step length over the plan's cycles."""
+        return float(self.params.step_length * self.n_cycles)
+
+    def planned_chord(self) -> np.ndarray:
+        """The planned base displacement start → end (2, world)."""
+        return self.pose(self.n_cycles)[0] - self.pose(0)[0]
+
+    def touchdown_candidates(self, t: float) -> list:
+        """The feet whose touchdown at ``t`` would be early but accepted: the stepping foot in
+        the second half of its swing."""
+        ph = self.phase_at(t)
+        if ph.kind == "swing" and ph.foot is not None and t - ph.t0 > 0.5 * ph.duration:
+            return [ph.foot]
+        return []
+
     def phase_at(self, t: float):
         """Phase active at ``t`` (clamped to the plan; boundaries belong to the later phase)."""
         return self._phases[self._phase_index(t)]
