@@ -90,7 +90,8 @@ class TrotMpc:
         self._state = None
         self.failures = 0
         self.solves = 0
-        self.solve_times: list = []  # µs, build + solve
+        self.solve_times: list = []  # µs: the call (build + QP, wall)
+        self.qp_times: list = []  # µs: the QP's solve alone
 
     def observe(self, t: float, com, com_vel, feet: dict, rotation, omega) -> None:
         """The controller's state at ``t``; the planner re-aims its footholds from it."""
@@ -128,6 +129,7 @@ class TrotMpc:
         w0 = time.perf_counter()
         ok = self.mpc.solve(x0, self._x_ref, table, self._feet)
         self.solve_times.append(1e6 * (time.perf_counter() - w0))
+        self.qp_times.append(self.mpc.solve_time)
         self.solves += 1
         if ok:
             self._t_solve = t
@@ -136,5 +138,7 @@ class TrotMpc:
 
     def summary(self) -> dict:
         st = np.asarray(self.solve_times) if self.solve_times else np.array([np.nan])
+        qp = np.asarray(self.qp_times) if self.qp_times else np.array([np.nan])
         return {"mpc_solves": self.solves, "mpc_failures": self.failures,
-                "mpc_time_median_us": float(np.median(st)), "mpc_time_p99_us": float(np.percentile(st, 99))}
+                "mpc_time_median_us": float(np.median(st)), "mpc_time_p99_us": float(np.percentile(st, 99)),
+                "mpc_qp_median_us": float(np.median(qp)), "mpc_qp_p99_us": float(np.percentile(qp, 99))}

@@ -169,9 +169,23 @@ void ConvexMpc::build(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, 
     }
   }
   qp_.H.diagonal().array() += 2.0 * s.force_weight;
-  // The contact schedule: each foot's normal force bound (its pyramid rows are set once).
+  // The contact schedule. A foot in the air at a step has no force: its three variables are
+  // decoupled (their rows and columns of H a unit block, g = 0, so the optimum puts 0 there) and
+  // its five rows made void, instead of five active rows pinning them to 0 — which cost the
+  // active-set solver as many iterations (half of a trot's foot-steps are in the air).
   for (int k = 0; k < N; ++k)
-    for (int i = 0; i < F; ++i) qp_.u(5 * (k * F + i) + 4) = contacts(k, i) > 0.5 ? s.max_normal_force : 0.0;
+    for (int i = 0; i < F; ++i) {
+      const int row = 5 * (k * F + i), col = k * nu + 3 * i;
+      const bool down = contacts(k, i) > 0.5;
+      for (int r = 0; r < 4; ++r) qp_.u(row + r) = down ? 0.0 : kInfinity;  // the pyramid
+      qp_.l(row + 4) = down ? 0.0 : -kInfinity;
+      qp_.u(row + 4) = down ? s.max_normal_force : kInfinity;
+      if (down) continue;
+      qp_.H.middleRows(col, 3).setZero();
+      qp_.H.middleCols(col, 3).setZero();
+      qp_.H.block<3, 3>(col, col).setIdentity();
+      qp_.g.segment<3>(col).setZero();
+    }
 }
 
 bool ConvexMpc::solve(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, const Eigen::Ref<const MatrixXd>& contacts,

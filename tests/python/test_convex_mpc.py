@@ -93,14 +93,22 @@ def test_condensed_qp_is_the_model_written_again():
     qp = mpc.qp
     H, g = np.asarray(qp.H), np.asarray(qp.g)
     c0 = cost(np.zeros(nU))
-    for _ in range(5):  # a quadratic: J(U) = J(0) + g.U + U.H.U / 2 exactly
-        U = rng.normal(0, 50, nU)
+    down = np.repeat(contacts.reshape(-1) > 0.5, 3)  # the forces of the feet in contact
+    assert 0 < down.sum() < nU
+    for _ in range(5):  # a quadratic: J(U) = J(0) + g.U + U.H.U / 2 exactly (no force in the air)
+        U = rng.normal(0, 50, nU) * down
         assert cost(U) == pytest.approx(c0 + g @ U + 0.5 * U @ H @ U, rel=1e-10)
-    # the forces' constraints: pyramids and bounds, zero in the air
+    # a foot in the air: its forces decoupled (a unit block of H, g = 0: the optimum puts 0 there)
+    air = ~down
+    np.testing.assert_array_equal(H[np.ix_(air, air)], np.eye(air.sum()))
+    assert np.all(H[np.ix_(air, down)] == 0) and np.all(g[air] == 0)
+    # the forces' constraints: pyramids and bounds for the feet in contact, void in the air
     C, lo, up = np.asarray(qp.C), np.asarray(qp.l), np.asarray(qp.u)
-    assert np.all(lo[4::5] == 0.0) and np.all(np.isneginf(lo[0::5]))  # f_z >= 0; pyramids one-sided
+    rows_down = np.repeat(contacts.reshape(-1) > 0.5, 5)
     assert C.shape == (5 * 4 * N, nU)
-    assert np.count_nonzero(up[4::5] == 0.0) == np.count_nonzero(contacts == 0.0)
+    assert np.all(lo[4::5][contacts.reshape(-1) > 0.5] == 0.0) and np.all(np.isneginf(lo[0::5]))  # f_z >= 0
+    assert np.all(up[4::5][contacts.reshape(-1) > 0.5] == FMAX)
+    assert np.all(np.isinf(up[~rows_down])) and np.all(np.isneginf(lo[~rows_down]))
     # the plan's predicted states are the model's rollout of its forces
     np.testing.assert_allclose(mpc.predicted_states, rollout(A, Bs, x0, np.asarray(mpc.forces), s.gravity),
                                atol=1e-9)
