@@ -23,6 +23,7 @@ nav:
       - Robot configs: robot_configs.md
       - Strict priorities: hierarchy.md
       - Humanoids and arms: humanoids.md
+      - Dynamic gaits (trot + MPC): trot.md
       - Robust locomotion: robustness.md
       - State estimation: estimation.md
       - Fault campaigns: campaign.md

@@ -6,7 +6,8 @@ wbid's swing tasks); both add the leg's own bias forces (gravity, Coriolis). No 
 friction cone, no torque limit but the clip: the MPC alone keeps the base.
 
 :class:`ForceMappingController` has :class:`~wbid.walk_controller.WalkController`'s interface, so
-:func:`wbid.walk.run_walk` runs it as ``controller_factory`` on the same plan, MPC and simulator.
+:func:`wbid.walk.run_walk` runs it as ``controller_factory`` on the same plan, MPC and simulator
+(with :data:`BASELINE_OVERRIDES` in the gait's parameters).
 """
 
 from __future__ import annotations
@@ -18,7 +19,13 @@ import numpy as np
 
 from .walk_controller import WalkController
 
-__all__ = ["ForceMappingController"]
+__all__ = ["BASELINE_OVERRIDES", "ForceMappingController"]
+
+#: The plan's changes for the baseline: no waiting for a late foot (Quadruped-PyMPC has none). Its
+#: swing PD lags, so half its feet arrive > 1 cm short of the ground when their stance begins
+#: (28 of 56 stances, Go2 at 1 m/s); holding them in the air, the MPC's other feet carrying the
+#: load, made it fall within 2 m.
+BASELINE_OVERRIDES = {"max_late": 0.0}
 
 
 class ForceMappingController(WalkController):

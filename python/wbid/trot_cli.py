@@ -71,11 +71,12 @@ def trot_command(args, config) -> int:
     from .walk import run_walk
 
     factory = None
+    distance, overrides = _plan_kwargs(args)
     if args.mapping == "jacobian":
-        from .trot_baseline import ForceMappingController
+        from .trot_baseline import BASELINE_OVERRIDES, ForceMappingController
 
         factory = ForceMappingController
-    distance, overrides = _plan_kwargs(args)
+        overrides = {**BASELINE_OVERRIDES, **overrides}
     result = run_walk(config, distance=distance, gait=args.gait, gait_overrides=overrides, solver=args.solver,
                       video=args.video, progress=not args.no_progress, controller_factory=factory)
     print(result.format_summary())

@@ -93,11 +93,12 @@ class TrotMpc:
         self.solve_times: list = []  # µs: the call (build + QP, wall)
         self.qp_times: list = []  # µs: the QP's solve alone
 
-    def observe(self, t: float, com, com_vel, feet: dict, rotation, omega) -> None:
-        """The controller's state at ``t``; the planner re-aims its footholds from it."""
+    def observe(self, t: float, com, com_vel, feet: dict, rotation, omega, contacts: Optional[dict] = None) -> None:
+        """The controller's state at ``t`` (and the feet's contacts, for late touchdowns); the
+        planner re-aims its footholds from it."""
         rpy = _rpy(np.asarray(rotation))
         self._state = (np.asarray(com, float), np.asarray(com_vel, float), feet, rpy, np.asarray(omega, float))
-        self.planner.observe(t, com, com_vel, rpy[2], feet)
+        self.planner.observe(t, com, com_vel, rpy[2], feet, contacts)
 
     def due(self, t: float) -> bool:
         return self._t_solve is None or t - self._t_solve >= self.params.replan_period - 1e-9

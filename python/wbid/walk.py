@@ -277,12 +277,12 @@ def run_walk(
             t = tick * dt
             tp = t  # plan time
             q, v = sim.state() if source is None else source.state()
-            if mpc is not None:  # the state the footholds and the MPC start from
-                mpc.observe(tp, *base_state(wc))
-            ref = planner.reference(tp)
             # the last step's contacts and feet (the touchdown detector's 1 ms-old view)
             touching = ({f: c[0] for f, c in sim.foot_contacts().items()} if source is None
                         else source.contacts)
+            if mpc is not None:  # the state the footholds and the MPC start from
+                mpc.observe(tp, *base_state(wc), contacts=touching)
+            ref = planner.reference(tp)
             feet_pos = sim.foot_positions()
 
             # early touchdown (the sim's contact, or the estimated one) in the second half of the swing
@@ -293,7 +293,7 @@ def run_walk(
                 at = (feet_pos[foot] if source is None  # where the controller believes it is
                       else np.array(wc.ctrl.state.frame_position(wc.foot_ids[foot])))
                 ph = ref.phase
-                early = tp - ph.t0 - ph.duration if mpc is None else -planner.schedule.time_to_touchdown(foot, tp)
+                early = tp - ph.t0 - ph.duration if mpc is None else planner.touchdown_offset(foot, tp)
                 if planner.touchdown(foot, tp, at):
                     touchdowns.append((tp, foot, early))
                     landed = True
@@ -365,6 +365,8 @@ def run_walk(
     if dcm is not None:
         summary.update(dcm.summary())
     if mpc is not None:
+        summary["early_touchdowns"] = sum(1 for _, _, dt_td in touchdowns if dt_td < 0)
+        summary["late_touchdowns"] = int(planner.late_touchdowns)
         summary.update(velocity.summary())
         summary.update(mpc.summary())
     result = WalkResult(

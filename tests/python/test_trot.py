@@ -89,11 +89,13 @@ def test_bad_parameters_are_refused():
 @pytest.fixture(scope="module")
 def trots():
     pytest.importorskip("mujoco")
-    from wbid.trot_baseline import ForceMappingController
+    from wbid.trot_baseline import BASELINE_OVERRIDES, ForceMappingController
     from wbid.walk import run_walk
 
-    kw = dict(distance=2.0, gait="trot", gait_overrides={"speed": 1.0}, progress=False)
-    return run_walk("go2", **kw), run_walk("go2", controller_factory=ForceMappingController, **kw)
+    kw = dict(distance=2.0, gait="trot", progress=False)
+    return (run_walk("go2", gait_overrides={"speed": 1.0}, **kw),
+            run_walk("go2", controller_factory=ForceMappingController,
+                     gait_overrides={"speed": 1.0, **BASELINE_OVERRIDES}, **kw))
 
 
 def test_go2_trots_at_one_metre_per_second_under_the_mpc(trots):
@@ -138,3 +140,48 @@ def test_an_unknown_trot_key_in_a_config_is_refused(tmp_path):
     with pytest.raises(ValueError, match="gallop"):
         load_config(path)
     assert math.isclose(load_config("go2").trot_gains.w_force, 1.0)
+
+
+def test_a_late_foot_keeps_swinging_down_until_it_touches():
+    pl = planner(speed=0.5, distance=2.0, max_late=0.05, late_descent_speed=0.3)
+    t = pl.t_go + 0.5 * pl.gait.swing_duration
+    foot = next(f for f in FEET if not pl.in_stance(f, t))
+    t_td = t + pl.schedule.time_to_touchdown(foot, t)  # its planned touchdown
+    down = {f: True for f in FEET}
+    for tt in np.arange(t, t_td, 1e-3):
+        pl.observe(tt, COM, np.zeros(3), 0.0, FEET, down)
+    target = pl.foothold(foot)
+    up = dict(down, **{foot: False})
+    near = dict(FEET, **{foot: FEET[foot] + [0, 0, 0.005]})
+    pl.observe(t_td + 0.001, COM, np.zeros(3), 0.0, near, up)  # 5 mm short of the ground: stance
+    assert pl.in_stance(foot, t_td + 0.001)
+    pl._down[foot] = None  # (as if that stance had not been seen)
+    high = dict(FEET, **{foot: FEET[foot] + [0, 0, 0.03]})
+    pl.observe(t_td + 0.01, COM, np.zeros(3), 0.0, high, up)  # its stance began, 3 cm up, no contact
+    assert not pl.in_stance(foot, t_td + 0.01) and pl.late_touchdowns == 1
+    assert not pl.contact_table(t_td + 0.01, 0.03, 3)[0, pl.feet.index(foot)]  # no MPC force on it
+    p, v, _ = pl.reference(t_td + 0.02).swings[foot]
+    assert p == pytest.approx(target - [0, 0, 0.3 * 0.02]) and v == pytest.approx([0, 0, -0.3])
+    assert foot in pl.touchdown_candidates(t_td + 0.02)
+    assert pl.touchdown_offset(foot, t_td + 0.02) == pytest.approx(0.02)
+    assert pl.touchdown(foot, t_td + 0.02, p) and pl.in_stance(foot, t_td + 0.021)
+    # another late stance, never touching: stance anyway after max_late
+    t2 = t_td + pl.gait.period
+    pl.observe(t2 + 0.001, COM, np.zeros(3), 0.0, high, up)
+    assert not pl.in_stance(foot, t2 + 0.001)
+    pl.observe(t2 + 0.06, COM, np.zeros(3), 0.0, high, up)
+    assert pl.in_stance(foot, t2 + 0.06)
+
+
+def test_go2_trotting_survives_a_lateral_push_of_30_percent_of_its_weight():
+    pytest.importorskip("mujoco")
+    from wbid.sim.disturbances import Push
+    from wbid.walk import run_walk
+
+    push = Push(0.3 * 15.2 * 9.81, "left", 0.1, time=1.8)  # at cruise
+    r = run_walk("go2", distance=2.0, gait="trot", gait_overrides={"speed": 1.0}, progress=False, disturbances=[push])
+    rec, s = push.record(), r.summary
+    assert rec["triggered"] and rec["impulse"] == pytest.approx(0.1 * 0.3 * 15.2 * 9.81, rel=0.02)
+    assert not s["fell"] and s["qp_failures"] == 0 and s["mpc_failures"] == 0
+    assert s["velocity_err_max"] > 0.05  # the push was felt: the stride-averaged velocity left the command
+    assert s["contact_slip_max"] < 0.02 and s["distance_fraction"] > 0.95

@@ -14,7 +14,9 @@ The base reference (the CoM path of the plan) is the command integrated: heading
 re-aimed at every :meth:`TrotPlanner.observe` (from the measured CoM state) until
 ``foothold_freeze`` of the swing: :func:`~wbid.gait.footholds.raibert_foothold` about the hip's
 place at touchdown. A foot that touches down in the second half of its swing
-(:meth:`TrotPlanner.touchdown`) stays in stance until its next planned lift-off.
+(:meth:`TrotPlanner.touchdown`) stays in stance until its next planned lift-off; one that has no
+contact when its stance begins (the contacts given to :meth:`TrotPlanner.observe`) keeps
+swinging, straight down, until it touches or ``max_late`` has passed (a late touchdown).
 """
 
 from __future__ import annotations
@@ -44,7 +46,11 @@ class TrotParams:
     ``period`` / ``duty`` override its own. ``speed``, ``lateral_speed`` (m/s, body frame) and
     ``yaw_rate`` (rad/s): the command at cruise. ``distance`` (m, along the path) or, when it is
     None or the speed is 0, ``duration`` (s, ramps included) sets how long the robot moves.
-    ``max_foot_offset``: the farthest a foothold may be from the hip's place (m).
+    ``max_foot_offset``: the farthest a foothold may be from the hip's place (m). A foot not in
+    contact and more than ``late_clearance`` (m) above its ground when its stance begins (a late
+    touchdown) keeps swinging, straight down at ``late_descent_speed`` (m/s), for at most
+    ``max_late`` s (nearer, it is put in stance: a foot a few mm short of the ground lands within
+    the tick or two of the contact's settling).
     """
 
     gait: str | Gait = "trot"
@@ -61,6 +67,9 @@ class TrotParams:
     step_height: float = 0.08
     max_foot_offset: float = 0.15
     foothold_freeze: float = 0.8
+    max_late: float = 0.05
+    late_descent_speed: float = 0.3
+    late_clearance: float = 0.01
 
     def resolved_gait(self) -> Gait:
         if isinstance(self.gait, str) and self.gait not in GAITS:
@@ -82,6 +91,8 @@ class TrotParams:
             raise ValueError(f"duration must be >= 0 s, got {self.duration!r}")
         if not self.max_foot_offset > 0 or not 0.0 <= self.foothold_freeze <= 1.0:
             raise ValueError("max_foot_offset must be > 0 m and foothold_freeze in [0, 1]")
+        if not (self.max_late >= 0 and self.late_descent_speed >= 0):
+            raise ValueError("max_late and late_descent_speed must be >= 0")
         if self.resolved_gait().duty >= 1.0:
             raise ValueError("a dynamic gait needs a duty factor < 1 (its feet must swing)")
 
@@ -123,6 +134,9 @@ class TrotPlanner:
         self._lift: dict = {f: None for f in self.feet}
         self._target: dict = {f: feet0[f].copy() for f in self.feet}
         self._landed: dict = {f: None for f in self.feet}
+        self._down: dict = {f: None for f in self.feet}  # start of the stance a contact confirmed
+        self._late: dict = {f: None for f in self.feet}  # (stance start, point) of a late touchdown
+        self.late_touchdowns = 0
         self._feet = {f: feet0[f].copy() for f in self.feet}  # the last observed feet
         self._com, self._com_vel, self._yaw = self.com0.copy(), np.zeros(3), self.heading0
         self._phase: Optional[Phase] = None
@@ -207,8 +221,11 @@ class TrotPlanner:
 
     def in_stance(self, foot: str, t: float) -> bool:
         """Whether ``foot`` is planned in stance at ``t`` (an early touchdown included)."""
-        if not self.gait_active(t) or self.schedule.in_stance(foot, t):
+        if not self.gait_active(t):
             return True
+        if self.schedule.in_stance(foot, t):
+            late = self._late[foot]
+            return late is None or abs(late[0] - self._stance_start(foot, t)) > 1e-9
         landed = self._landed[foot]
         return landed is not None and landed[0] <= t < landed[1]
 
@@ -217,32 +234,62 @@ class TrotPlanner:
         schedule, in the order of ``feet``)."""
         return np.array([[self.in_stance(f, t + k * dt) for f in self.feet] for k in range(int(n))], dtype=bool)
 
+    def _stance_start(self, foot: str, t: float) -> float:
+        """When the planned stance ``foot`` is in at ``t`` began."""
+        return t - self.schedule.phase(foot, t) * self.gait.period
+
     def swing_start(self, foot: str, t: float) -> float:
         """When the swing ``foot`` is in at ``t`` began."""
         return t - self.schedule.swing_progress(foot, t) * self.gait.swing_duration
 
     def touchdown_candidates(self, t: float) -> list:
-        """The swinging feet whose touchdown now would be early but accepted (second half of the
-        swing)."""
-        return [f for f in self.feet if not self.in_stance(f, t) and self.schedule.swing_progress(f, t) > 0.5]
+        """The swinging feet whose touchdown now would be accepted: early (second half of the
+        swing) or late."""
+        return [f for f in self.feet if not self.in_stance(f, t)
+                and (self._late[f] is not None or self.schedule.swing_progress(f, t) > 0.5)]
+
+    def touchdown_offset(self, foot: str, t: float) -> float:
+        """A touchdown of the swinging ``foot`` at ``t`` against the plan (s): < 0 early (before
+        the planned touchdown), > 0 late (after its stance began)."""
+        late = self._late[foot]
+        return t - late[0] if late is not None else -self.schedule.time_to_touchdown(foot, t)
 
     def touchdown(self, foot: str, t: float, position) -> bool:
         """The swinging ``foot`` touched down at ``t`` at ``position``: it is in stance until its
         next planned lift-off. Returns False when it was in stance already."""
         if self.in_stance(foot, t):
             return False
+        if self._late[foot] is not None:  # a late touchdown, now
+            self._late[foot] = None
+            self._down[foot] = self._stance_start(foot, t)
+            self._target[foot] = np.asarray(position, dtype=float).reshape(3).copy()
+            return True
         self._landed[foot] = (float(t), t + self.schedule.time_to_touchdown(foot, t) + 1e-9)
         self._target[foot] = np.asarray(position, dtype=float).reshape(3).copy()
         return True
 
     # ------------------------------------------------------------------ feedback
-    def observe(self, t: float, com, com_vel, yaw: float, feet: dict) -> None:
+    def observe(self, t: float, com, com_vel, yaw: float, feet: dict, contacts: Optional[dict] = None) -> None:
         """The measured state at ``t`` (the controller's CoM, its velocity, the base's yaw and the
-        feet, world): records lift-offs and re-aims the swinging feet's footholds."""
+        feet, world; ``contacts`` {foot: touching}, None: not known): records lift-offs, re-aims
+        the swinging feet's footholds, starts a late touchdown (no contact when a stance begins)."""
         self._com, self._com_vel, self._yaw = (np.asarray(com, float).copy(), np.asarray(com_vel, float).copy(),
                                                float(yaw))
         p, g = self.params, self.gait
         for f in self.feet:
+            if contacts is not None and self.gait_active(t) and self.schedule.in_stance(f, t):
+                start = self._stance_start(f, t)
+                confirmed = self._down[f] is not None and abs(self._down[f] - start) < 1e-9
+                if not confirmed and self._late[f] is None:
+                    high = float(feet[f][2]) - self.ground[f] > p.late_clearance
+                    if contacts[f] or not high or self._landed[f] is not None or t - start > p.max_late or p.max_late == 0:
+                        self._down[f] = start
+                    else:  # its stance began, the foot is not down: keep it swinging, downwards
+                        self._late[f] = (start, self._target[f].copy())
+                        self.late_touchdowns += 1
+                elif self._late[f] is not None and t - self._late[f][0] > p.max_late:
+                    self._late[f] = None  # waited long enough: stance where it is
+                    self._down[f] = start
             if self.in_stance(f, t):
                 if self._landed[f] is not None and t >= self._landed[f][1]:
                     self._landed[f] = None
@@ -269,7 +316,12 @@ class TrotPlanner:
         return self._target[foot].copy()
 
     def swing(self, foot: str, t: float):
-        """(p, v, a) of the swinging ``foot``'s trajectory at ``t``."""
+        """(p, v, a) of the swinging ``foot``'s trajectory at ``t`` (straight down from its
+        foothold in a late touchdown)."""
+        late = self._late[foot]
+        if late is not None:
+            down = np.array([0.0, 0.0, -self.params.late_descent_speed])
+            return late[1] + down * (t - late[0]), down, np.zeros(3)
         t_lift, p0 = self._lift[foot] if self._lift[foot] is not None else (self.swing_start(foot, t), self._feet[foot])
         return swing_trajectory(p0, self._target[foot], self.params.step_height, self.gait.swing_duration, t - t_lift)
 
