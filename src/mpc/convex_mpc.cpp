@@ -40,7 +40,7 @@ ConvexMpc::ConvexMpc(int n_feet, const ConvexMpcSettings& s) : n_feet_(n_feet), 
   mpc_detail::require(s.inertia.allFinite() && (s.inertia - s.inertia.transpose()).norm() <= 1e-9 * (1 + s.inertia.norm()) &&
               Eigen::LLT<Matrix3d>(s.inertia).info() == Eigen::Success,
           "the inertia must be symmetric positive definite");
-  solver_ = make_solver(s.solver);  // throws for an unknown name
+  make_solver(s.solver);  // throws for an unknown name now, not at the first solve
   const int N = s.horizon, nu = 3 * n_feet, nU = nu * N;
   Ad_ = MatrixXd::Identity(mpc_detail::kNx, mpc_detail::kNx);
   Ac_ = MatrixXd::Zero(mpc_detail::kNx, mpc_detail::kNx);
@@ -64,6 +64,9 @@ ConvexMpc::ConvexMpc(int n_feet, const ConvexMpcSettings& s) : n_feet_(n_feet), 
   forces_ = MatrixXd::Zero(nu, N);
   predicted_ = MatrixXd::Zero(12, N);
   qp_.resize(nU, 0, 5 * n_feet * N);
+  reduced_.resize(n_feet * N + 1);
+  down_ = Eigen::VectorXi::Zero(nU);
+  y_ = VectorXd::Zero(nU);
   // Friction pyramids |f_x|, |f_y| <= μ f_z and the normal force's bounds, 5 rows per foot and
   // step (fixed: solve sets the normal force's upper bound from the contacts).
   int row = 0;
@@ -188,6 +191,23 @@ void ConvexMpc::build(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, 
     }
 }
 
+ConvexMpc::Reduced& ConvexMpc::reduced(int n_down) {
+  auto& slot = reduced_[n_down];
+  if (!slot) {  // the pyramids and bounds of n_down feet in contact: fixed rows
+    slot = std::make_unique<Reduced>();
+    QpProblem& qp = slot->qp;
+    const int n = 3 * n_down;
+    qp.resize(n, 0, 5 * n_down);
+    for (int c = 0; c < n_down; ++c) {
+      qp.C.middleRows(5 * c, 5).middleCols(3 * c, 3) = qp_.C.block<5, 3>(0, 0);
+      qp.l.segment<5>(5 * c) << -kInfinity, -kInfinity, -kInfinity, -kInfinity, 0.0;
+      qp.u.segment<5>(5 * c) << 0.0, 0.0, 0.0, 0.0, settings_.max_normal_force;
+    }
+    slot->solver = make_solver(settings_.solver);
+  }
+  return *slot;
+}
+
 bool ConvexMpc::solve(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, const Eigen::Ref<const MatrixXd>& contacts,
                       const Eigen::Ref<const MatrixXd>& feet) {
   const int N = settings_.horizon, F = n_feet_;
@@ -199,16 +219,30 @@ bool ConvexMpc::solve(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, 
   mpc_detail::require(x0.allFinite() && x_ref.allFinite() && contacts.allFinite() && feet.allFinite(), "non-finite input");
   const auto t0 = std::chrono::steady_clock::now();
   build(x0, x_ref, contacts, feet);
+  // The forces of the feet in contact: the reduced QP (a foot in the air has none; keeping its
+  // variables, decoupled, tripled the solve: DAQP's factorisations are cubic in the variables).
+  const int nu = 3 * F;
+  int n_down = 0;
+  for (int k = 0; k < N; ++k)
+    for (int i = 0; i < F; ++i)
+      if (contacts(k, i) > 0.5) down_(n_down++) = k * nu + 3 * i;
+  Reduced& red = reduced(n_down);
+  for (int a = 0; a < n_down; ++a) {
+    red.qp.g.segment<3>(3 * a) = qp_.g.segment<3>(down_(a));
+    for (int b = 0; b < n_down; ++b) red.qp.H.block<3, 3>(3 * a, 3 * b) = qp_.H.block<3, 3>(down_(a), down_(b));
+  }
   const auto t1 = std::chrono::steady_clock::now();
-  solver_->solve(qp_, result_);
+  red.solver->solve(red.qp, red.result);
   const auto t2 = std::chrono::steady_clock::now();
+  result_ = &red.result;
   build_time_ = mpc_detail::micros(t0, t1);
   solve_time_ = mpc_detail::micros(t1, t2);
-  if (result_.status != QpStatus::Solved) return false;
-  const int nu = 3 * F;
-  for (int k = 0; k < N; ++k) forces_.col(k) = result_.y.segment(k * nu, nu);
+  if (red.result.status != QpStatus::Solved) return false;
+  y_.setZero();
+  for (int a = 0; a < n_down; ++a) y_.segment<3>(down_(a)) = red.result.y.segment<3>(3 * a);
+  for (int k = 0; k < N; ++k) forces_.col(k) = y_.segment(k * nu, nu);
   r_.noalias() = Aqp_ * x0e_;
-  r_.noalias() += Bqp_ * result_.y;
+  r_.noalias() += Bqp_ * y_;
   for (int k = 0; k < N; ++k) predicted_.col(k) = r_.segment<12>(k * mpc_detail::kNx);
   return true;
 }

@@ -254,9 +254,12 @@ TEST(Allocations, ConvexMpcSolvesAllocateNothing) {
     }
     ASSERT_TRUE(mpc.solve(x0, x_ref, contacts, feet));
   };
+  const MatrixXd standing = MatrixXd::Ones(s.horizon, 4);
   tick(0);
+  ASSERT_TRUE(mpc.solve(x0, x_ref, standing, feet));  // the reduced QP of each contact count, made once
   const long n = count_allocations([&] {
     for (int k = 1; k < 30; ++k) tick(k);
+    ASSERT_TRUE(mpc.solve(x0, x_ref, standing, feet));
   });
-  EXPECT_EQ(n, 0) << "heap allocations in 29 MPC solves";
+  EXPECT_EQ(n, 0) << "heap allocations in 30 MPC solves";
 }

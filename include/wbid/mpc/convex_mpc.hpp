@@ -14,6 +14,7 @@
 //   pyramid, 0 <= f_z <= f_max while in contact, f = 0 in the air.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "wbid/fwd.hpp"
 #include "wbid/solvers/qp_solver.hpp"
@@ -40,12 +41,15 @@ class ConvexMpc {
   /// Throws std::invalid_argument for n_feet < 1, a horizon < 1, dt, mass, μ or f_max <= 0, a
   /// non-positive-definite inertia, negative weights or an unknown solver.
   ConvexMpc(int n_feet, const ConvexMpcSettings& settings);
+  ConvexMpc(const ConvexMpc&) = delete;  // it owns its backends
+  ConvexMpc& operator=(const ConvexMpc&) = delete;
 
   /// Solves from the state `x0` for the reference `x_ref` (12 x horizon: the states at steps
   /// 1 .. N), the contact schedule `contacts` (horizon x n_feet, 1 in contact) and the feet's
   /// world positions `feet` (3 x n_feet, held over the horizon). Returns whether the QP was
   /// solved; forces() then holds the plan. Throws std::invalid_argument for wrong sizes or
-  /// non-finite inputs. No heap allocation after the first call.
+  /// non-finite inputs. No heap allocation after the first call with each number of
+  /// (step, foot) pairs in contact.
   bool solve(const State& x0, const Eigen::Ref<const MatrixXd>& x_ref, const Eigen::Ref<const MatrixXd>& contacts,
              const Eigen::Ref<const MatrixXd>& feet);
 
@@ -54,9 +58,12 @@ class ConvexMpc {
   const MatrixXd& forces() const { return forces_; }
   /// The states the plan predicts (12 x horizon: steps 1 .. N).
   const MatrixXd& predicted_states() const { return predicted_; }
-  /// The condensed QP of the last solve (for an independent check).
+  /// The condensed QP of the last solve over every force (for an independent check): a foot in
+  /// the air at a step has its forces decoupled (a unit block of H, g = 0) and its rows void. The
+  /// backend solves the same QP reduced to the forces of the feet in contact.
   const QpProblem& qp() const { return qp_; }
-  const QpResult& result() const { return result_; }
+  /// The backend's result on the reduced QP (y: the forces of the feet in contact, step by step).
+  const QpResult& result() const { return *result_; }
   const ConvexMpcSettings& settings() const { return settings_; }
   int n_feet() const { return n_feet_; }
   /// Build and solve times of the last solve (µs).
@@ -69,9 +76,20 @@ class ConvexMpc {
 
   int n_feet_;
   ConvexMpcSettings settings_;
-  std::unique_ptr<QpSolver> solver_;
+  // The QP reduced to the forces of the feet in contact, one per number of in-contact
+  // foot-steps (made at its first use: a periodic gait has a few), with its own backend.
+  struct Reduced {
+    QpProblem qp;
+    std::unique_ptr<QpSolver> solver;
+    QpResult result;
+  };
+  Reduced& reduced(int n_down);
+
+  std::vector<std::unique_ptr<Reduced>> reduced_;
+  Eigen::VectorXi down_;  // the reduced QP's variables: their index among all forces
+  VectorXd y_;            // every force of the plan (3 n_feet N)
   QpProblem qp_;
-  QpResult result_;
+  const QpResult* result_ = nullptr;
   MatrixXd Ad_, Bd_;      // 13 x 13, (13 x 3 n_feet) x N (one block per step)
   MatrixXd Ac_, Phi_, power_, term_, Bc_;  // the continuous model, its discretization's terms
   MatrixXd Aqp_, Bqp_;    // 13 N x 13, 13 N x 3 n_feet N
