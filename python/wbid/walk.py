@@ -161,6 +161,13 @@ def run_walk(
     re-plan (:mod:`wbid.gait.push_recovery`, a biped's :mod:`wbid.gait.biped_push_recovery`;
     summary ``push_reactions``, ``push_steps``, ``push_step_shift_max``, ``push_reaction_times``,
     ``push_xi_error_max``).
+    ``gait``: "trot", "pace" or "bound" for a quadruped's dynamic gait (:class:`wbid.gait.TrotPlanner`
+    under the convex MPC of :mod:`wbid.trot_mpc`, whose forces the controller tracks; its
+    parameters — speed, yaw_rate, period, ... — in ``gait_overrides``, defaults the config's
+    ``[trot]``; the gains ``config.trot_gains``; judged on ``config.trot_checks``); the summary
+    then adds velocity_err_{rms,max,fraction,instant_rms} (:class:`wbid.walk_metrics.VelocityError`),
+    late_touchdowns, mpc_solves, mpc_failures, mpc_time_{median,p99}_us and
+    mpc_qp_{median,p99}_us. None: the robot's walk (crawl or biped).
     ``max_log_rows``: the logs keep every tick up to this many ticks, else every k-th tick (the
     summary is measured at every tick whatever k: :mod:`wbid.walk_metrics`), so a 10 m walk's
     logs stay ≈ 40 MB.

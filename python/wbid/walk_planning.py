@@ -16,6 +16,10 @@ __all__ = ["crawl_params", "biped_params", "trot_params", "is_biped", "is_dynami
 #: The gaits :class:`~wbid.gait.TrotPlanner` plans (under the convex MPC, :mod:`wbid.trot_mpc`).
 DYNAMIC_GAITS = ("trot", "pace", "bound")
 
+#: A gait's own defaults under the config's [trot] table: a bound keeps all four feet down 10 % of
+#: each cycle (duty 0.6; at 0.5, front pair then hind pair, Go2 fell at its first steps).
+_GAIT_DEFAULTS = {"bound": {"duty": 0.6}}
+
 # Overrides a biped walk does not have (the crawl's CoM shifts between steps).
 _CRAWL_ONLY = ("com_shift_duration", "com_margin")
 
@@ -90,6 +94,7 @@ def trot_params(config: RobotConfig, distance: Optional[float] = None, gait: str
     from .trot_mpc import MpcParams
 
     kw = dict(config.trot)
+    kw.update(_GAIT_DEFAULTS.get(gait, {}))
     kw.update({k: v for k, v in overrides.items() if v is not None})
     names = {f.name for f in dataclasses.fields(MpcParams)}
     mpc_kw = {k: kw.pop(k) for k in list(kw) if k in names}
