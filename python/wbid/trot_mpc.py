@@ -10,10 +10,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from dataclasses import dataclass, field
-from typing import Optional
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Optional
 
 import numpy as np
+
+if TYPE_CHECKING:  # (the planner is numpy only; no import cycle at run time)
+    from .gait.trot import TrotPlanner
 
 __all__ = ["MpcParams", "TrotMpc", "base_state", "single_body_inertia"]
 
@@ -70,7 +73,8 @@ class TrotMpc:
         params: :class:`MpcParams`.
     """
 
-    def __init__(self, planner, mass: float, inertia, mu: float, params: Optional[MpcParams] = None):
+    def __init__(self, planner: "TrotPlanner", mass: float, inertia: np.ndarray, mu: float,
+                 params: Optional[MpcParams] = None):
         import wbid
 
         self.planner = planner

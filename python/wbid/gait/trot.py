@@ -275,7 +275,7 @@ class TrotPlanner:
         the swinging feet's footholds, starts a late touchdown (no contact when a stance begins)."""
         self._com, self._com_vel, self._yaw = (np.asarray(com, float).copy(), np.asarray(com_vel, float).copy(),
                                                float(yaw))
-        p, g = self.params, self.gait
+        p = self.params
         for f in self.feet:
             if contacts is not None and self.gait_active(t) and self.schedule.in_stance(f, t):
                 start = self._stance_start(f, t)
