@@ -13,7 +13,7 @@ __all__ = ["add_trot_parser", "check_trot", "trot_command"]
 
 
 def add_trot_parser(sub, common, robots, solvers, default_solver) -> None:
-    from .validation import finite_float, nonnegative_float, positive_float
+    from .validation import finite_float, nonnegative_float, nonnegative_int, positive_float
 
     t = sub.add_parser("trot", parents=[common],
                        help="a quadruped's trot (pace, bound) under a convex MPC in MuJoCo")
@@ -32,6 +32,10 @@ def add_trot_parser(sub, common, robots, solvers, default_solver) -> None:
     t.add_argument("--step-height", type=positive_float, default=None, help="swing apex height (m)")
     t.add_argument("--mapping", choices=["wbid", "jacobian"], default="wbid",
                    help="below the MPC: wbid's whole-body QP, or tau = -J^T f with a swing PD (the baseline)")
+    t.add_argument("--estimator", choices=["truth", "ekf"], default="truth",
+                   help="the state the controller and the MPC read: the simulator's (truth) or the EKF's "
+                        "on simulated IMU, encoder and torque sensors (docs/estimation.md)")
+    t.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the sensor noise (--estimator ekf)")
     t.add_argument("--solver", choices=solvers, default=default_solver)
     t.add_argument("--plot", default=None, help="write the walk figure to this .png")
     t.add_argument("--video", default=None, help="record an .mp4 (a .gif if ffmpeg is missing) or a .gif")
@@ -78,7 +82,8 @@ def trot_command(args, config) -> int:
         factory = ForceMappingController
         overrides = {**BASELINE_OVERRIDES, **overrides}
     result = run_walk(config, distance=distance, gait=args.gait, gait_overrides=overrides, solver=args.solver,
-                      video=args.video, progress=not args.no_progress, controller_factory=factory)
+                      video=args.video, progress=not args.no_progress, controller_factory=factory,
+                      estimator=None if args.estimator == "truth" else args.estimator, seed=args.seed)
     print(result.format_summary())
     code = 0 if result.ok else 1
     if args.plot:

@@ -280,3 +280,16 @@ def test_walk_on_the_estimate():
     assert not s["fell"] and s["qp_failures"] == 0
     assert 0.0 < s["estimate_error_xy"] < 5e-3, s["estimate_error_xy"]
     assert s["com_err_xy_rms"] < 3e-3 and s["torque_jump_max"] < 10.0
+
+
+def test_a_planned_lift_off_ends_the_contact_at_once():
+    """A trot lifts a loaded foot without unloading it: the plan's stance → swing ends the
+    contact even while the force estimate is still above swing_off; a planned-swing foot needs
+    swing_on to come back."""
+    from wbid.estimation.contact import ContactEstimator
+
+    est = ContactEstimator(("a", "b"), 100.0, ContactParams(stance_on=0.1, stance_off=0.04, swing_on=0.3, swing_off=0.15))
+    assert est.update(np.array([50.0, 50.0]), {"a": True, "b": True}).tolist() == [True, True]
+    assert est.update(np.array([20.0, 50.0]), {"a": False, "b": True}).tolist() == [False, True]  # 20 N > swing_off
+    assert est.update(np.array([20.0, 50.0]), {"a": False, "b": True}).tolist() == [False, True]  # < swing_on
+    assert est.update(np.array([31.0, 50.0]), {"a": False, "b": True}).tolist() == [True, True]  # an early touchdown

@@ -186,3 +186,17 @@ def test_go2_trotting_survives_a_lateral_push_of_30_percent_of_its_weight():
     assert not s["fell"] and s["qp_failures"] == 0 and s["mpc_failures"] == 0
     assert s["velocity_err_max"] > 0.05  # the push was felt: the stride-averaged velocity left the command
     assert s["contact_slip_max"] < 0.02 and s["distance_fraction"] > 0.95
+
+
+def test_go2_trots_on_the_estimators_state():
+    """The controller, the footholds and the MPC on the EKF's state (simulated IMU, encoders,
+    torques with their data-sheet noise), not MuJoCo's: the trot holds, the estimate stays near
+    the truth."""
+    pytest.importorskip("mujoco")
+    from wbid.walk import run_walk
+
+    s = run_walk("go2", distance=2.0, gait="trot", gait_overrides={"speed": 1.0}, estimator="ekf",
+                 progress=False).summary
+    assert not s["fell"] and s["qp_failures"] == 0 and s["mpc_failures"] == 0
+    assert s["estimate_error_xy"] < 0.05 and s["velocity_err_fraction"] < 0.05
+    assert s["contact_slip_max"] < 0.01

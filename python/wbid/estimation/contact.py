@@ -6,7 +6,10 @@ expects) and the normal forces estimated from the measured joint torques
 thresholds that depend on the plan, decides: a planned-stance foot is believed in contact once it
 carries ``stance_on`` of its nominal load and until it drops below ``stance_off`` (the unload
 before lift-off); a planned-swing foot must carry ``swing_on`` (an early touchdown) so that the
-swing leg's own inertia, which the quasi-static force estimate misses, is not a contact.
+swing leg's own inertia, which the quasi-static force estimate misses, is not a contact. A
+planned lift-off (stance → swing in the plan) ends the contact at once: a trot lifts its feet
+without unloading them first, and the swinging leg's inertia then kept the force above
+``swing_off`` — the estimator held swinging feet still and drifted 0.15 m in 1 s.
 """
 
 from __future__ import annotations
@@ -55,12 +58,14 @@ class ContactEstimator:
         self.params = params
         self.nominal_load = float(nominal_load)
         self.state = np.ones(len(self.feet), dtype=bool) if initial is None else np.array(initial, dtype=bool)
+        self._planned = self.state.copy()  # the last plan's stance
         p, w = params, self.nominal_load
         self._on = np.array([p.swing_on * w, p.stance_on * w])    # index: planned stance (0/1)
         self._off = np.array([p.swing_off * w, p.stance_off * w])
 
     def reset(self, initial=None) -> None:
         self.state = np.ones(len(self.feet), dtype=bool) if initial is None else np.array(initial, dtype=bool)
+        self._planned = self.state.copy()
 
     def update(self, normal_forces: np.ndarray, planned: StanceLike) -> np.ndarray:
         """New contact states (a copy) from the estimated normal forces (N, up positive) and
@@ -69,5 +74,7 @@ class ContactEstimator:
         fn = np.asarray(normal_forces, dtype=float)
         fn = np.where(np.isfinite(fn), fn, 0.0)  # a bad estimate never makes a contact
         on, off = self._on[stance], self._off[stance]
-        self.state = np.where(self.state, fn >= off, fn > on)
+        lifted = self._planned & (stance == 0)  # a planned lift-off: the contact ends now
+        self._planned = stance.astype(bool)
+        self.state = np.where(self.state & ~lifted, fn >= off, fn > on)
         return self.state.copy()
