@@ -283,11 +283,6 @@ def _prepare(args):
         from .trot_cli import check_trot
 
         check_trot(args, config, UsageError, MAX_SIMULATED_SECONDS)
-        for path, suffixes, option in ((args.plot, (".png",), "--plot"), (args.video, (".mp4", ".gif"), "--video")):
-            if path is not None:
-                _check_path(path, suffixes, option)
-        if args.video is not None:
-            _check_video_backend(args.video)
     if args.command == "walk":
         if config.fixed_base:
             raise UsageError(f"--robot {config.name}: an arm does not walk (wbid reach --robot {config.name})")

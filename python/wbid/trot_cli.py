@@ -55,7 +55,6 @@ def check_trot(args, config, usage_error, max_seconds: float) -> None:
     """Refuses what cannot trot before simulating (``usage_error``: the CLI's exception)."""
     if config.fixed_base or config.has_soles or len(config.foot_frames) != 4:
         raise usage_error(f"--robot {config.name}: a {args.gait} needs four point feet")
-    from .gait.trot import TrotParams
     from .walk_planning import trot_params
 
     distance, overrides = _plan_kwargs(args)
@@ -64,11 +63,17 @@ def check_trot(args, config, usage_error, max_seconds: float) -> None:
         params.validate()
     except (ValueError, TypeError) as e:
         raise usage_error(str(e)) from e
-    assert isinstance(params, TrotParams)
     speed = max(abs(params.speed), abs(params.lateral_speed))
     moving = params.distance / speed if params.distance is not None and speed > 0 else (params.duration or 0.0)
     if moving + 2 * params.ramp_duration > max_seconds:
         raise usage_error(f"a {moving:.0f} s {args.gait}: at most {max_seconds:g} s")
+    from .cli import _check_path, _check_video_backend
+
+    for path, suffixes, option in ((args.plot, (".png",), "--plot"), (args.video, (".mp4", ".gif"), "--video")):
+        if path is not None:
+            _check_path(path, suffixes, option)
+    if args.video is not None:
+        _check_video_backend(args.video)
 
 
 def trot_command(args, config) -> int:

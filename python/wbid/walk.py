@@ -73,23 +73,6 @@ def _check_arguments(distance, steps, plot, video, control_rate, latency, estima
     return estimator
 
 
-def _estimator_params(sensors, gait: Optional[str]):
-    """The EKF's tuning: its sensors' data sheet; a dynamic gait's contact thresholds on top (None
-    for a walk: the defaults)."""
-    if gait is None:
-        return None
-    import dataclasses
-
-    from .estimation import ContactParams, EstimatorParams
-    from .sim.sensors import SensorParams
-
-    base = EstimatorParams.from_sensors(sensors if sensors is not None else SensorParams())
-    # A trot swings its legs hard: the quasi-static force estimate of a swinging foot reached
-    # 0.84 m g / 4 (Go2 in place, 95th percentile 0.55) with the foot in the air, where a crawl's
-    # stays under swing_on = 0.3. Above the nominal load only, a planned-swing foot is a contact.
-    return dataclasses.replace(base, contact=ContactParams(swing_on=1.5, swing_off=1.0))
-
-
 def _walk_end(planner, max_time: Optional[float]) -> float:
     """The plan's duration (it grows when a push recovery re-plans), capped at ``max_time``."""
     return planner.duration if max_time is None else min(planner.duration, float(max_time))
@@ -244,7 +227,11 @@ def run_walk(
     if estimator == "ekf":
         from .estimation import EstimatedState, planned_stance
 
-        source = EstimatedState(sim, sensors, _estimator_params(sensors, gait), seed=int(seed))
+        from .estimation import EstimatorParams
+        from .sim.sensors import SensorParams
+
+        tuning = None if gait is None else EstimatorParams.for_dynamic_gait(sensors or SensorParams())
+        source = EstimatedState(sim, sensors, tuning, seed=int(seed))
         source.reset()
 
     overrides = dict(step_length=step_length, step_height=step_height, swing_duration=swing_duration)

@@ -103,3 +103,12 @@ class EstimatorParams:
         )
         kw.update(overrides)
         return cls(**kw)
+
+    @classmethod
+    def for_dynamic_gait(cls, sensors, **overrides) -> "EstimatorParams":
+        """:meth:`from_sensors` with a dynamic gait's contact thresholds: a planned-swing foot is
+        a contact only above 1.5 × its nominal load. A trot swings its legs hard: the quasi-static
+        force estimate of a swinging Go2 foot in the air reached 0.84 × m g / 4 (in place, 95th
+        percentile 0.55), where a crawl's stays under ``swing_on`` = 0.3."""
+        overrides.setdefault("contact", ContactParams(swing_on=1.5, swing_off=1.0))
+        return cls.from_sensors(sensors, **overrides)

@@ -125,7 +125,6 @@ class TrotPlanner:
         self.ground = {f: float(feet0[f][2]) for f in self.feet}
         self.hip_offsets = {f: local[f][:2].copy() for f in self.feet}  # heading frame, about the CoM
         self.gravity = float(gravity)
-        self.omega = math.sqrt(self.gravity / max(self.com0[2] - np.mean(list(self.ground.values())), 1e-3))
 
         self._timeline()
         self.schedule = GaitSchedule(self.gait, self.legs, t0=self.t_go)
