@@ -141,3 +141,14 @@ def test_mjcf_ant_stands():
     assert out["torso_drift"] < 2e-3 and out["foot_slip_max"] < 2e-3
     assert out["contact_fz_over_mg"] == pytest.approx(1.0, abs=1e-3)
     assert out["qp_failures"] == 0 and 0 < out["tau_max"] < 150.0
+
+
+def test_trot_mpc_example_trots():
+    """The hand-made trot loop (planner → MPC → whole-body QP → MuJoCo): the command's speed is
+    reached, the controller's forces follow the MPC's, and MuJoCo's contact forces carry the
+    weight on average over the cruise (the CoM height is held: Newton's law vertically)."""
+    out = run_python_example("trot_mpc.py")
+    assert out["qp_failures"] == 0 and out["mpc_failures"] == 0 and out["base_height_end"] > 0.25
+    assert out["mean_speed_cruise"] == pytest.approx(out["command_speed"], rel=0.05)
+    assert out["sim_normal_force_over_weight"] == pytest.approx(1.0, abs=0.03)
+    assert out["wbc_vs_mpc_force_rms_over_mean"] < 0.4
