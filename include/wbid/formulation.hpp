@@ -102,6 +102,7 @@ class Formulation {
   std::vector<const LinearRows*> task_rows_;  // nullptr: weight 0
   LinearRows dynamics_rows_;
   MatrixXd mapped_y_, JfT_, eq_A_;  // JfT_: the contacts' force Jacobians, transposed (nv x nf)
+  MatrixXd stacked_z_;               // the levels' rows reduced to z, stacked (build_levels)
   VectorXd offset_, eq_b_;
   VectorXd basic_weight_, basic_linear_;  // per basic variable: Σ 2w, Σ 2w (y0 − b)
   MatrixXd stack_, stack_z_;               // dense cost rows × √(2w), in y and in z
