@@ -56,7 +56,7 @@ def plot_walk(result, path: str | pathlib.Path, every: int = 5, dpi: int = 110) 
     fig, axes = plt.subplots(3, 2, figsize=(14, 12))
     summ = result.summary
     fig.suptitle(
-        f"{result.robot} walk ({result.formulation}, {result.solver}, CoM {result.com_level}): "
+        f"{result.title}: "
         f"{summ['distance']:.2f} m in {summ['duration']:.1f} s, CoM err RMS "
         f"{1e3 * summ['com_err_xy_rms']:.1f} mm (xy), max slip {1e3 * summ['foot_slip_max']:.1f} mm, "
         f"QP failures {summ['qp_failures']}" + (", FELL" if summ["fell"] else "")

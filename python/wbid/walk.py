@@ -383,7 +383,7 @@ def run_walk(
     result = WalkResult(
         robot=config.name, formulation=str(formulation), solver=wc.settings.solver, com_level=com_level,
         params=params, feet_names=feet_names, effort_limit=np.array(wc.robot.effort_limit),
-        logs=logs, summary=summary, video_path=video_path, checks=checks,
+        logs=logs, summary=summary, video_path=video_path, checks=checks, gait=gait,
     )
     if plot is not None:
         from .plots import plot_walk

@@ -69,11 +69,17 @@ class WalkResult(_Judged):
     summary: dict
     video_path: Optional[pathlib.Path] = None
     checks: _checks.RunChecks = dataclasses.field(default_factory=_checks.RunChecks)
+    gait: Optional[str] = None  # a dynamic gait's name (trot, pace, bound); None: the robot's walk
     kind = "walk"
+
+    @property
+    def title(self) -> str:
+        """"go2 trot (reduced, daqp, CoM acceleration)": the robot, the gait, the controller."""
+        return f"{self.robot} {self.gait or 'walk'} ({self.formulation}, {self.solver}, CoM {self.com_level})"
 
     def format_summary(self) -> str:
         """The summary, the thresholds and the verdict (last line)."""
-        return self._with_verdict(f"{self.robot} walk ({self.formulation}, {self.solver}, CoM {self.com_level})")
+        return self._with_verdict(self.title)
 
 
 @dataclasses.dataclass
