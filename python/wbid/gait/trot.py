@@ -258,12 +258,11 @@ class TrotPlanner:
         next planned lift-off. Returns False when it was in stance already."""
         if self.in_stance(foot, t):
             return False
-        if self._late[foot] is not None:  # a late touchdown, now
+        if self._late[foot] is not None:  # a late touchdown, now: its stance is confirmed
             self._late[foot] = None
             self._down[foot] = self._stance_start(foot, t)
-            self._target[foot] = np.asarray(position, dtype=float).reshape(3).copy()
-            return True
-        self._landed[foot] = (float(t), t + self.schedule.time_to_touchdown(foot, t) + 1e-9)
+        else:  # early: in stance until the planned lift-off
+            self._landed[foot] = (float(t), t + self.schedule.time_to_touchdown(foot, t) + 1e-9)
         self._target[foot] = np.asarray(position, dtype=float).reshape(3).copy()
         return True
 
