@@ -303,10 +303,9 @@ def run_walk(
                     continue
                 at = (feet_pos[foot] if source is None  # where the controller believes it is
                       else np.array(wc.ctrl.state.frame_position(wc.foot_ids[foot])))
-                ph = ref.phase
-                early = tp - ph.t0 - ph.duration if mpc is None else planner.touchdown_offset(foot, tp)
+                dt_td = planner.touchdown_offset(foot, tp)  # (before the touchdown moves the plan)
                 if planner.touchdown(foot, tp, at):
-                    touchdowns.append((tp, foot, early))
+                    touchdowns.append((tp, foot, dt_td))
                     landed = True
             if landed:
                 ref = planner.reference(tp)

@@ -49,6 +49,12 @@ class PhasedPlan:
             return [ph.foot]
         return []
 
+    def touchdown_offset(self, foot: str, t: float) -> float:
+        """A touchdown of the stepping ``foot`` at ``t`` against the plan (s): < 0 before its
+        swing's planned end."""
+        ph = self.phase_at(t)
+        return t - ph.t0 - ph.duration
+
     def phase_at(self, t: float):
         """Phase active at ``t`` (clamped to the plan; boundaries belong to the later phase)."""
         return self._phases[self._phase_index(t)]
