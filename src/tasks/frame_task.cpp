@@ -16,16 +16,20 @@ Vector3d log3(const Matrix3d& R) {
   return aa.angle() * aa.axis();
 }
 
-void check_reference(const Vector3d& position, const Matrix3d& rotation, const Vector6d& velocity,
-                     const Vector6d& acceleration) {
-  check_finite("frame reference position", position);
-  check_finite("frame reference velocity", velocity);
-  check_finite("frame reference acceleration", acceleration);
-  if (!rotation.allFinite() || (rotation.transpose() * rotation - Matrix3d::Identity()).norm() > 1e-6 ||
-      rotation.determinant() < 0)
-    throw std::invalid_argument("wbid: frame reference rotation is not a rotation matrix");
-}
 }  // namespace
+
+void PlacementReference::assign(const Vector3d& p, const Matrix3d& R, const Vector6d& v, const Vector6d& a) {
+  check_finite("frame reference position", p);
+  check_finite("frame reference velocity", v);
+  check_finite("frame reference acceleration", a);
+  if (!R.allFinite() || (R.transpose() * R - Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0)
+    throw std::invalid_argument("wbid: frame reference rotation is not a rotation matrix");
+  position = p;
+  rotation = R;
+  velocity = v;
+  acceleration = a;
+  set = true;
+}
 
 FrameTask::FrameTask(const RobotModel& robot, const std::string& frame, std::string name,
                      double weight, FrameTaskType type, Axes axes)
@@ -43,26 +47,21 @@ void FrameTask::set_reference(const Vector3d& position, const Matrix3d& rotation
 
 void FrameTask::set_reference(const Vector3d& position, const Matrix3d& rotation,
                               const Vector6d& velocity, const Vector6d& acceleration) {
-  check_reference(position, rotation, velocity, acceleration);
-  p_des_ = position;
-  R_des_ = rotation;
-  v_des_ = velocity;
-  a_des_ = acceleration;
-  has_reference_ = true;
+  ref_.assign(position, rotation, velocity, acceleration);
 }
 
 void FrameTask::compute(const RobotState& state, const ContactSet&, LinearRows& rows) {
   const Matrix3d R = state.frame_rotation(frame_);
-  if (!has_reference_) {  // hold the frame where it is
-    p_des_ = state.frame_position(frame_);
-    R_des_ = R;
-    has_reference_ = true;
+  if (!ref_.set) {  // hold the frame where it is
+    ref_.position = state.frame_position(frame_);
+    ref_.rotation = R;
+    ref_.set = true;
   }
   state.frame_jacobian(frame_, Axes::World, J_);
   Vector6d velocity = state.frame_velocity(frame_, Axes::World);
   Vector6d drift = state.frame_drift(frame_, Axes::World);
-  error_.head<3>() = p_des_ - state.frame_position(frame_);
-  error_.tail<3>() = log3(R_des_ * R.transpose());
+  error_.head<3>() = ref_.position - state.frame_position(frame_);
+  error_.tail<3>() = log3(ref_.rotation * R.transpose());
   if (axes_ == Axes::Local) {
     for (int k = 0; k < 2; ++k) {
       J_.middleRows<3>(3 * k) = R.transpose() * J_.middleRows<3>(3 * k);
@@ -77,8 +76,8 @@ void FrameTask::compute(const RobotState& state, const ContactSet&, LinearRows& 
   const int r0 = first_row(type_);
   rows.resize(dim_, state.robot().nv(), 0, 0);
   rows.A_qdd = J_.middleRows(r0, dim_);
-  const Vector6d velocity_error = v_des_ - velocity;  // fixed size: no temporary on the heap
-  pd_reference(error_.segment(r0, dim_), velocity_error.segment(r0, dim_), a_des_.segment(r0, dim_),
+  const Vector6d velocity_error = ref_.velocity - velocity;  // fixed size: no temporary on the heap
+  pd_reference(error_.segment(r0, dim_), velocity_error.segment(r0, dim_), ref_.acceleration.segment(r0, dim_),
                rows.lower);
   rows.lower -= drift.segment(r0, dim_);
   rows.upper = rows.lower;
@@ -105,36 +104,31 @@ void RelativeFrameTask::set_reference(const Vector3d& offset, const Matrix3d& ro
 
 void RelativeFrameTask::set_reference(const Vector3d& offset, const Matrix3d& rotation, const Vector6d& velocity,
                                       const Vector6d& acceleration) {
-  check_reference(offset, rotation, velocity, acceleration);
-  d_des_ = offset;
-  R_des_ = rotation;
-  v_des_ = velocity;
-  a_des_ = acceleration;
-  has_reference_ = true;
+  ref_.assign(offset, rotation, velocity, acceleration);
 }
 
 void RelativeFrameTask::compute(const RobotState& state, const ContactSet&, LinearRows& rows) {
   const Matrix3d Ra = state.frame_rotation(frame_a_), Rb = state.frame_rotation(frame_b_);
   const Vector3d d = state.frame_position(frame_a_) - state.frame_position(frame_b_);
-  if (!has_reference_) {  // hold the relative placement
-    d_des_ = d;
-    R_des_ = Rb.transpose() * Ra;
-    has_reference_ = true;
+  if (!ref_.set) {  // hold the relative placement
+    ref_.position = d;
+    ref_.rotation = Rb.transpose() * Ra;
+    ref_.set = true;
   }
   state.frame_jacobian(frame_a_, Axes::World, Ja_);
   state.frame_jacobian(frame_b_, Axes::World, Jb_);
   const Vector6d velocity = state.frame_velocity(frame_a_, Axes::World) - state.frame_velocity(frame_b_, Axes::World);
   const Vector6d drift = state.frame_drift(frame_a_, Axes::World) - state.frame_drift(frame_b_, Axes::World);
-  error_.head<3>() = d_des_ - d;
-  error_.tail<3>() = log3(Rb * R_des_ * Ra.transpose());
+  error_.head<3>() = ref_.position - d;
+  error_.tail<3>() = log3(Rb * ref_.rotation * Ra.transpose());
   if (type_ == FrameTaskType::Position) error_.tail<3>().setZero();
   if (type_ == FrameTaskType::Orientation) error_.head<3>().setZero();
 
   const int r0 = first_row(type_);
   rows.resize(dim_, state.robot().nv(), 0, 0);
   rows.A_qdd = Ja_.middleRows(r0, dim_) - Jb_.middleRows(r0, dim_);
-  const Vector6d velocity_error = v_des_ - velocity;
-  pd_reference(error_.segment(r0, dim_), velocity_error.segment(r0, dim_), a_des_.segment(r0, dim_),
+  const Vector6d velocity_error = ref_.velocity - velocity;
+  pd_reference(error_.segment(r0, dim_), velocity_error.segment(r0, dim_), ref_.acceleration.segment(r0, dim_),
                rows.lower);
   rows.lower -= drift.segment(r0, dim_);
   rows.upper = rows.lower;

@@ -12,6 +12,17 @@ namespace wbid {
 
 enum class FrameTaskType { Pose, Position, Orientation };
 
+/// A frame task's desired placement (a position, or a relative task's offset; a rotation), its
+/// velocity and acceleration ([linear; angular]), and whether it was set. `assign` checks them.
+struct PlacementReference {
+  Vector3d position = Vector3d::Zero();
+  Matrix3d rotation = Matrix3d::Identity();
+  Vector6d velocity = Vector6d::Zero(), acceleration = Vector6d::Zero();
+  bool set = false;
+  /// Throws std::invalid_argument for non-finite entries or a rotation that is not one.
+  void assign(const Vector3d& p, const Matrix3d& R, const Vector6d& v, const Vector6d& a);
+};
+
 class FrameTask : public TrackingTask {
  public:
   FrameTask(const RobotModel& robot, const std::string& frame, std::string name = "",
@@ -26,8 +37,8 @@ class FrameTask : public TrackingTask {
   int frame_id() const { return frame_; }
   FrameTaskType type() const { return type_; }
   Axes axes() const { return axes_; }
-  const Vector3d& position_reference() const { return p_des_; }
-  const Matrix3d& rotation_reference() const { return R_des_; }
+  const Vector3d& position_reference() const { return ref_.position; }
+  const Matrix3d& rotation_reference() const { return ref_.rotation; }
   /// Last computed error [e_lin; e_ang] (task axes; the unused part is 0).
   const Vector6d& error() const { return error_; }
 
@@ -37,11 +48,9 @@ class FrameTask : public TrackingTask {
   int frame_;
   FrameTaskType type_;
   Axes axes_;
-  Vector3d p_des_ = Vector3d::Zero();
-  Matrix3d R_des_ = Matrix3d::Identity();
-  Vector6d v_des_ = Vector6d::Zero(), a_des_ = Vector6d::Zero(), error_ = Vector6d::Zero();
+  PlacementReference ref_;
+  Vector6d error_ = Vector6d::Zero();
   MatrixXd J_;
-  bool has_reference_ = false;
 };
 
 /// RelativeFrameTask: frame a's placement relative to frame b (e.g. two hands holding one
@@ -61,8 +70,8 @@ class RelativeFrameTask : public TrackingTask {
   int frame_a() const { return frame_a_; }
   int frame_b() const { return frame_b_; }
   FrameTaskType type() const { return type_; }
-  const Vector3d& offset_reference() const { return d_des_; }
-  const Matrix3d& rotation_reference() const { return R_des_; }
+  const Vector3d& offset_reference() const { return ref_.position; }
+  const Matrix3d& rotation_reference() const { return ref_.rotation; }
   /// Last computed error [e_lin; e_ang] (world axes; the unused part is 0).
   const Vector6d& error() const { return error_; }
 
@@ -71,11 +80,9 @@ class RelativeFrameTask : public TrackingTask {
  private:
   int frame_a_, frame_b_;
   FrameTaskType type_;
-  Vector3d d_des_ = Vector3d::Zero();
-  Matrix3d R_des_ = Matrix3d::Identity();
-  Vector6d v_des_ = Vector6d::Zero(), a_des_ = Vector6d::Zero(), error_ = Vector6d::Zero();
+  PlacementReference ref_;  // position: the offset of a from b
+  Vector6d error_ = Vector6d::Zero();
   MatrixXd Ja_, Jb_;
-  bool has_reference_ = false;
 };
 
 }  // namespace wbid
