@@ -27,6 +27,7 @@ nav:
       - Robust locomotion: robustness.md
       - State estimation: estimation.md
       - Fault campaigns: campaign.md
+      - ROS 2 nodes: ros2.md
       - Soft terrain: soft_terrain.md
   - API reference:
       - Robot and state: api/robot.md
@@ -35,6 +36,7 @@ nav:
       - Contacts and constraints: api/contacts.md
       - QP solvers and the hierarchy: api/solvers.md
       - Planning (MPC, gaits): api/mpc.md
+      - Locomotion loop and ROS 2: api/ros.md
       - Tasks written in Python: api/extending.md
 plugins:
   - mkdocstrings:

@@ -113,6 +113,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_trot_parser(sub, common, robots, solvers, default_solver)
 
+    from .ros.cli import add_ros_parser
+
+    add_ros_parser(sub, common, robots, positive_float, solvers)
+
     s = sub.add_parser("stand", parents=[common],
                        help="standing balance in MuJoCo; prints torques and contact forces")
     s.add_argument("--robot", default="hyq", help=f"bundled config ({', '.join(robots)}) or a TOML path")
@@ -404,13 +408,24 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """Runs the CLI and returns its exit code (see the module docstring)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv  # known before parsing, so a parser crash shows its traceback too
+    ros_args = []  # ROS 2's own arguments (remappings, parameters) for the ros nodes
+    if "--ros-args" in argv:
+        k = argv.index("--ros-args")
+        argv, ros_args = argv[:k], argv[k:]
     try:
         args = build_parser().parse_args(argv)
+        args.ros_args = ros_args
         debug = args.debug
+        if ros_args and args.command != "ros":
+            raise UsageError("--ros-args: only the ros nodes take ROS 2 arguments")
         if args.command == "campaign":
             from .campaign.command import campaign_command
 
             return campaign_command(args, UsageError)
+        if args.command == "ros":
+            from .ros.cli import ros_command
+
+            return ros_command(args, UsageError)
         config = _prepare(args)
         return _COMMANDS[args.command](args, config)
     except UsageError as e:

@@ -24,7 +24,8 @@ from .robots import ControllerGains, RobotConfig, load_config, reference_configu
 from .stand import _make_sim, fall_reason, run_stand, settled_configuration
 from .walk_controller import GRAVITY, WalkController, joint_damping
 from .walk_log import WalkLog, log_every, walk_log_shapes
-from .walk_loop import CommandPath, com_offset_profile, plant_row, progress_bar, tick_row
+from .locomotion import Locomotion
+from .walk_loop import CommandPath, plant_row, progress_bar, tick_row
 from .walk_metrics import DcmError, VelocityError, WalkMetrics
 from .walk_planning import crawl_params, is_biped, is_dynamic, make_planner
 from .walk_results import StandResult, WalkResult, _config_checks, _trot_checks, _walk_summary, format_summary
@@ -238,23 +239,8 @@ def run_walk(
     overrides.update(gait_overrides or {})
     planner = make_planner(config, feet0, com0, distance=distance, steps=steps, gait=gait, **overrides)
     params = planner.params
-    from .gait.push_recovery import PushRecovery, controller_state
-
-    recovery = None  # detector, step adjustment, re-plan
-    mpc = None  # a dynamic gait's convex MPC: its forces for the controller's force tasks
-    if is_dynamic(planner):
-        from .trot_mpc import TrotMpc, base_state, single_body_inertia
-
-        mpc = TrotMpc(planner, wc.mass, single_body_inertia(wc), wc.mu, planner.mpc_params)
-    elif push_recovery:
-        from .gait.biped_push_recovery import BipedPushRecovery
-
-        recovery = BipedPushRecovery(planner) if is_biped(config) else PushRecovery(planner)
-
-    # The CoM height target may be offset from the standing one (config.base_height_offset):
-    # it is reached smoothly during the initial dwell.
-    dz = float(config.base_height_offset)
-    com_offset = com_offset_profile(dz, params.initial_dwell_duration)
+    loco = Locomotion(config, wc, planner, push_recovery=push_recovery, early_touchdown=early_touchdown)
+    mpc = loco.mpc  # a dynamic gait's convex MPC: its forces for the controller's force tasks
 
     n_ticks = int(round(_walk_end(planner, max_time) / dt))  # as planned now
     nominal_height = sim.base_height()
@@ -273,9 +259,6 @@ def run_walk(
                           wc.mass * GRAVITY, checks.torque_saturation, n_ticks)
     dcm = DcmError(planner.omega) if is_biped(config) and mpc is None else None
     velocity = VelocityError(planner.gait.period, dt, math.hypot(params.speed, params.lateral_speed)) if mpc else None
-    support, support_t = [], []
-    last_phase = None
-    touchdowns = []
     fell = False
     why = ""  # the fall's reason
     wall0 = time.perf_counter()
@@ -291,34 +274,9 @@ def run_walk(
             # the last step's contacts and feet (the touchdown detector's 1 ms-old view)
             touching = ({f: c[0] for f, c in sim.foot_contacts().items()} if source is None
                         else source.contacts)
-            if mpc is not None:  # the state the footholds and the MPC start from
-                mpc.observe(tp, *base_state(wc), contacts=touching)
-            ref = planner.reference(tp)
-            feet_pos = sim.foot_positions()
-
-            # early touchdown (the sim's contact, or the estimated one) in the second half of the swing
-            landed = False
-            for foot in planner.touchdown_candidates(tp) if early_touchdown else ():
-                if not touching[foot]:
-                    continue
-                at = (feet_pos[foot] if source is None  # where the controller believes it is
-                      else np.array(wc.ctrl.state.frame_position(wc.foot_ids[foot])))
-                dt_td = planner.touchdown_offset(foot, tp)  # (before the touchdown moves the plan)
-                if planner.touchdown(foot, tp, at):
-                    touchdowns.append((tp, foot, dt_td))
-                    landed = True
-            if landed:
-                ref = planner.reference(tp)
-            if recovery is not None and path.due(tick):  # capture point from the controller's state
-                ref = recovery.update(tp, ref, *controller_state(wc)) or ref
-            if mpc is not None:
-                ref = mpc.plan(tp, ref)
-            if ref.phase is not last_phase:
-                last_phase = ref.phase
-                support.append(np.array(ref.support_polygon))
-                support_t.append(tp)
-
-            offset = com_offset(tp)  # None while dz is 0
+            # a touchdown is reported where the sim has the foot, or where the controller believes it is
+            foot_at = (lambda f: sim.foot_positions()[f]) if source is None else None
+            ref, offset = loco.reference(tp, touching, foot_at, due=path.due(tick))
             if path.due(tick):
                 command, sol = wc.control(q, v, ref, offset)
             tau = path.send(command)
@@ -361,24 +319,20 @@ def run_walk(
     wall = time.perf_counter() - wall0
 
     logs = log.arrays()
-    logs["support"] = support
-    logs["support_t"] = np.asarray(support_t)
-    logs["touchdowns"] = touchdowns
+    logs["support"] = loco.support
+    logs["support_t"] = np.asarray(loco.support_t)
+    logs["touchdowns"] = loco.touchdowns
     summary = _walk_summary(metrics, logs, wc, planner, fell, why, wall, feet_names)
     if source is not None:  # what the controller believed at the end, against the truth
         q_est, q_true = source.state()[0], sim.state()[0]
         err = float(np.linalg.norm(q_est[:2] - q_true[:2]))
         summary["estimate_error_xy"] = err
         summary["estimate_drift_fraction"] = err / max(abs(summary["distance"]), 1e-9)
-    if recovery is not None:
-        summary.update(recovery.summary())
+    summary.update(loco.summary())
     if dcm is not None:
         summary.update(dcm.summary())
-    if mpc is not None:
-        summary["early_touchdowns"] = sum(1 for _, _, dt_td in touchdowns if dt_td < 0)
-        summary["late_touchdowns"] = int(planner.late_touchdowns)
+    if velocity is not None:
         summary.update(velocity.summary())
-        summary.update(mpc.summary())
     result = WalkResult(
         robot=config.name, formulation=str(formulation), solver=wc.settings.solver, com_level=com_level,
         params=params, feet_names=feet_names, effort_limit=np.array(wc.robot.effort_limit),

@@ -2,7 +2,9 @@
 
 * :mod:`.trajectories` -- quintic / swing-foot trajectories and force ramps.
 * :mod:`.support` -- support-polygon geometry and safe CoM targets.
-* :mod:`.crawl` -- :class:`CrawlPlanner` producing CoM / swing / load references.
+* :mod:`.crawl` -- :class:`CrawlPlanner` producing CoM / swing / load references;
+  :mod:`.commanded` -- :class:`CommandedCrawl`, a crawl planned a cycle at a time from a
+  velocity command.
 * :mod:`.biped` -- :class:`BipedPlanner`: footsteps, a ZMP reference, the CoM by preview
   control (:mod:`.preview_control`), the same references for a biped; a recovery step after a
   push (:mod:`.biped_push_recovery`).
@@ -14,6 +16,7 @@ This package depends only on numpy (no compiled ``wbid._wbid``, no mujoco).
 """
 
 from .biped import BipedParams, BipedPhase, BipedPlanner
+from .commanded import CommandedCrawl
 from .crawl import PHASE_KINDS, CrawlParams, CrawlPlanner, GaitReference, Phase
 from .footholds import raibert_foothold
 from .schedule import GAITS, Gait, GaitSchedule, leg_names
@@ -36,6 +39,7 @@ __all__ = [
     "BipedParams",
     "BipedPhase",
     "BipedPlanner",
+    "CommandedCrawl",
     "CrawlParams",
     "CrawlPlanner",
     "GaitReference",

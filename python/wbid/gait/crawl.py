@@ -304,6 +304,8 @@ class CrawlPlanner(PhasedPlan):
     initial_com : initial CoM position (3,); its height is kept constant.
     params : :class:`CrawlParams` (resolved with :meth:`CrawlParams.resolved`).
     initial_heading : initial heading (yaw) of the walking direction [rad].
+    start_time : time of the plan's start [s] (a plan that continues another,
+        :class:`~wbid.gait.CommandedCrawl`; times before it answer the first phase).
 
     Raises ``ValueError`` if some support triangle is too small for
     ``com_margin``.
@@ -316,6 +318,7 @@ class CrawlPlanner(PhasedPlan):
         initial_com,
         params: Optional[CrawlParams] = None,
         initial_heading: float = 0.0,
+        start_time: float = 0.0,
     ):
         names = list(foot_names)
         if len(names) < 4:
@@ -356,7 +359,7 @@ class CrawlPlanner(PhasedPlan):
 
         self._phases: list[Phase] = []
         self._t0s: list[float] = []
-        t = 0.0
+        t = self.start_time = float(start_time)
         if p.initial_dwell_duration > 0.0:
             t = self._add(
                 Phase(
@@ -380,8 +383,8 @@ class CrawlPlanner(PhasedPlan):
         return self._c[cycle].copy(), float(self._psi[cycle])
 
     def reference(self, t: float) -> GaitReference:
-        """Reference at time ``t`` (clamped to ``[0, duration]``)."""
-        t = min(max(float(t), 0.0), self.duration)
+        """Reference at time ``t`` (clamped to ``[start_time, duration]``)."""
+        t = min(max(float(t), self.start_time), self.duration)
         ph = self.phase_at(t)
         tau = t - ph.t0
         if ph.com_segment is not None:

@@ -1,0 +1,44 @@
+"""wbid on ROS 2 (Jazzy, from PyPI: ``pip install "wbid[ros]"``): the controller and the MuJoCo
+robot as two nodes talking over DDS, as a controller and a robot driver do.
+
+* :mod:`.controller_node` -- ``wbid ros controller``: ``sensor_msgs/JointState`` + ``Imu`` (or
+  ``nav_msgs/Odometry``) and a ``geometry_msgs/Twist`` in, joint efforts out
+  (``std_msgs/Float64MultiArray`` in a ros2_control effort controller's joint order), with
+  diagnostics and RViz markers (:mod:`.markers`).
+* :mod:`.sim_node` -- ``wbid ros sim``: the MuJoCo robot publishing what a driver publishes
+  (JointState, Imu, ``/clock``) and applying the efforts it receives.
+* :mod:`.joint_order`, :mod:`.messages` -- name-based joint ordering and message conversions.
+
+Topics, parameters and safety behaviour: docs/ros2.md. rclpy is imported by the node modules
+only, so the rest of wbid works without the extra.
+"""
+
+__all__ = ["require_rclpy", "init"]
+
+
+def require_rclpy():
+    """Import rclpy, or raise ImportError saying how to install it."""
+    try:
+        import rclpy
+    except ImportError as e:  # pragma: no cover - the test extra installs it
+        raise ImportError('wbid ros needs ROS 2 Jazzy\'s Python packages: pip install "wbid[ros]"') from e
+    return rclpy
+
+
+def init(ros_args=()):
+    """rclpy.init with wbid's own signal handling: SIGINT and SIGTERM raise KeyboardInterrupt in
+    the node's loop, whose cleanup (a last safe command, the summary) then runs while the ROS
+    context is still up (rclpy's handlers would shut it down first). ``ros_args``: ROS 2's own
+    command-line arguments, from ``--ros-args`` on (remappings, parameters)."""
+    import signal
+
+    rclpy = require_rclpy()
+    from rclpy.signals import SignalHandlerOptions
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    signal.signal(signal.SIGTERM, interrupt)
+    signal.signal(signal.SIGINT, interrupt)
+    rclpy.init(args=["wbid", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
+    return rclpy
