@@ -77,23 +77,23 @@ def test_commanded_crawl_plans_one_cycle_per_command_and_holds_without():
         crawl.command(math.nan)
 
 
-def test_initial_state_levels_the_base_and_puts_the_feet_on_the_ground():
+def test_standing_state_levels_the_base_and_puts_the_feet_on_the_ground():
+    """The controller node's first estimate (wbid.estimation.standing_state) against the feet of
+    wbid's C++ model at the state it gives."""
     import pinocchio as pin
 
-    from wbid.robots import load_config
-    from wbid.ros.controller_node import initial_state
+    from wbid.estimation import BaseEstimator, standing_state
+    from wbid.robots import load_config, reference_configuration
+    from wbid.sim import MujocoSim
     from wbid.walk_controller import WalkController
 
     config = load_config("hyq")
     wc = WalkController(config, config.urdf_text())
-    from wbid.robots import reference_configuration
-    from wbid.sim import MujocoSim
-
     q_true = reference_configuration(config, MujocoSim(config).pin_model)
     R = pin.rpy.rpyToMatrix(0.05, -0.03, 0.4)  # tilted, and a yaw the estimate cannot know
-    q_true[3:7] = pin.Quaternion(R).coeffs()
     accel = R.T @ np.array([0.0, 0.0, 9.81])  # the specific force of a robot at rest
-    q, v = initial_state(wc, q_true[7:], np.zeros(12), accel, float(config.foot_radius))
+    est = BaseEstimator(config, 1e-3)
+    q, v = standing_state(est, q_true[7:], np.zeros(12), accel)
     rpy = pin.rpy.matrixToRpy(pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix())
     np.testing.assert_allclose(rpy, [0.05, -0.03, 0.0], atol=1e-12)
     wc.ctrl.update(q, v)
@@ -101,7 +101,7 @@ def test_initial_state_levels_the_base_and_puts_the_feet_on_the_ground():
     assert np.mean(z) == pytest.approx(config.foot_radius, abs=1e-12)
     assert np.allclose(q[:2], 0) and np.allclose(v, 0)
     with pytest.raises(ValueError, match="gravity"):
-        initial_state(wc, q_true[7:], np.zeros(12), np.zeros(3), 0.0)
+        standing_state(est, q_true[7:], np.zeros(12), np.zeros(3))
 
 
 def test_markers_show_the_solution_forces_pyramids_and_support():

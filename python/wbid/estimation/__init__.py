@@ -6,7 +6,8 @@
 * :class:`ContactEstimator` — contact states from the planned stance and the foot forces
   estimated from the joint torques, with hysteresis, :mod:`.contact`;
 * :class:`LegKinematics` — foot positions, Jacobians and forces in the base frame (Pinocchio);
-* :class:`EstimatedState` — sensors of a :class:`~wbid.sim.MujocoSim` + estimator, for a loop.
+* :class:`EstimatedState` — sensors of a :class:`~wbid.sim.MujocoSim` + estimator, for a loop;
+* :func:`standing_state` — where an estimate starts on a robot powered on standing.
 
 Sensors: :mod:`wbid.sim.sensors`. Measured accuracy: ``docs/estimation.md``.
 """
@@ -17,6 +18,7 @@ from .ekf import BaseEKF
 from .leg_kinematics import LegKinematics
 from .params import ContactParams, EstimatorParams
 from .sim_state import EstimatedState, planned_stance
+from .standing_start import standing_state
 
 __all__ = [
     "BaseEKF",
@@ -28,4 +30,5 @@ __all__ = [
     "LegKinematics",
     "planned_stance",
     "stance_mask",
+    "standing_state",
 ]

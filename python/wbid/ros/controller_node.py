@@ -35,7 +35,7 @@ import numpy as np
 
 from . import require_rclpy
 
-__all__ = ["ControllerNodeParams", "ControllerNode", "initial_state", "main"]
+__all__ = ["ControllerNodeParams", "ControllerNode", "main"]
 
 
 @dataclass
@@ -54,26 +54,6 @@ class ControllerNodeParams:
     markers_rate: float = 20.0  # Hz (0: none)
     solver: Optional[str] = None
     summary: Optional[str] = None  # JSON path written at exit
-
-
-def initial_state(wc, q_joints, dq_joints, accel, foot_radius: float) -> tuple[np.ndarray, np.ndarray]:
-    """The odometry frame's start (q, v) from a first sample, as a robot powered on standing:
-    roll and pitch from the specific force (gravity), yaw 0, the base above the origin so that
-    the feet's mean centre is ``foot_radius`` above z = 0, at rest."""
-    import pinocchio as pin
-
-    f = np.asarray(accel, dtype=float)
-    if not (np.all(np.isfinite(f)) and np.linalg.norm(f) > 1.0):
-        raise ValueError("the first IMU sample has no gravity in it: cannot level the estimate")
-    f = f / np.linalg.norm(f)  # R^T e_z at rest
-    roll, pitch = math.atan2(f[1], f[2]), math.atan2(-f[0], math.hypot(f[1], f[2]))
-    quat = pin.Quaternion(pin.rpy.rpyToMatrix(roll, pitch, 0.0)).coeffs()  # x, y, z, w
-    q = np.concatenate([np.zeros(3), quat, np.asarray(q_joints, dtype=float)])
-    v = np.concatenate([np.zeros(6), np.asarray(dq_joints, dtype=float)])
-    wc.ctrl.update(q, v)
-    z = np.mean([wc.ctrl.state.frame_position(i)[2] for i in wc.foot_ids.values()])
-    q[2] = foot_radius - z
-    return q, v
 
 
 class _Stats:
@@ -289,8 +269,9 @@ class ControllerNode:
 
         self.t0_ns = ns
         reading.t = 0.0
-        q, v = initial_state(self.wc, reading.q_joints, reading.dq_joints, reading.accel,
-                             float(self.config.foot_radius))
+        from ..estimation import standing_state
+
+        q, v = standing_state(self.estimator, reading.q_joints, reading.dq_joints, reading.accel)
         heading = 0.0
         if odom is not None:
             q[:7], v[:6] = base_state(odom)
