@@ -237,10 +237,14 @@ def _child_env() -> dict:
     """A fixed, minimal environment for the children: their memory layout (hence the
     alignment-dependent paths of memset / memcpy) depends on their environment and on what Python
     did before (importing from source or from bytecode); with the caller's whole environment the
-    counts moved by up to 0.01 % between otherwise identical runs."""
+    counts moved by up to 0.01 % between otherwise identical runs. The ROS 2 wheels' start-up hook
+    (ros_wheels_bootstrapper.pth, the ros extra) re-executes every Python of the venv with its
+    library path: under valgrind the measured process would be the one that exits at once, so the
+    children skip it (they need no ROS library)."""
     env = {k: os.environ[k] for k in ("PATH", "HOME", "PYTHONPATH", "VIRTUAL_ENV", "LD_LIBRARY_PATH")
            if k in os.environ}
-    return dict(env, OMP_NUM_THREADS="1", PYTHONHASHSEED="0", PYTHONDONTWRITEBYTECODE="1", LANG="C.UTF-8")
+    return dict(env, OMP_NUM_THREADS="1", PYTHONHASHSEED="0", PYTHONDONTWRITEBYTECODE="1", LANG="C.UTF-8",
+                _ROS_WHEELS_BOOTSTRAP_COMPLETE="1")
 
 
 def _git(*args) -> str:

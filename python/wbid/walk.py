@@ -3,7 +3,9 @@
 :func:`run_walk` runs the simulator loop at the simulator's rate (1 kHz): state from the sim →
 planner (:class:`wbid.gait.CrawlPlanner`, or :class:`wbid.gait.BipedPlanner` for two soles:
 :mod:`wbid.walk_planning`) → controller (:class:`WalkController`, in
-:mod:`wbid.walk_controller`) → ``sim.step(tau)``. When the QP fails (``sol.ok`` False) the failure
+:mod:`wbid.walk_controller`) → ``sim.step(tau)``; the controller's side of it (planner, push
+recovery or MPC, touchdowns, controller) is :class:`wbid.locomotion.Locomotion`, which the ROS 2
+controller node ticks too. When the QP fails (``sol.ok`` False) the failure
 is counted and the torques of the previous tick are sent again (zeros if the very first solve
 fails). All metrics of the summary are measured on the *simulator* (MuJoCo's robot CoM, foot
 sites, contact forces and base pose), not on the controller's output (:mod:`wbid.walk_results`).
@@ -27,7 +29,7 @@ from .walk_log import WalkLog, log_every, walk_log_shapes
 from .locomotion import Locomotion
 from .walk_loop import CommandPath, plant_row, progress_bar, tick_row
 from .walk_metrics import DcmError, VelocityError, WalkMetrics
-from .walk_planning import crawl_params, is_biped, is_dynamic, make_planner
+from .walk_planning import crawl_params, is_biped, make_planner
 from .walk_results import StandResult, WalkResult, _config_checks, _trot_checks, _walk_summary, format_summary
 
 __all__ = [

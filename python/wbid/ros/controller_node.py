@@ -28,6 +28,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections import deque
 from dataclasses import dataclass
 from typing import Optional
 
@@ -58,9 +59,12 @@ class ControllerNodeParams:
 
 class _Stats:
     def __init__(self):
-        self.step_us: list = []
-        self.latency_us: list = []
-        self.compute_us: list = []
+        from .sim_node import WINDOW
+
+        # (the last WINDOW ticks: a node may run for hours)
+        self.step_us = deque(maxlen=WINDOW)
+        self.latency_us = deque(maxlen=WINDOW)
+        self.compute_us = deque(maxlen=WINDOW)
 
     @staticmethod
     def _pct(a, k) -> float:

@@ -23,6 +23,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections import deque
 from dataclasses import dataclass
 from typing import Optional
 
@@ -31,6 +32,9 @@ import numpy as np
 from . import require_rclpy
 
 __all__ = ["SimNodeParams", "SimNode", "main"]
+
+#: latencies kept for the summary: the last 100 s at 1 kHz
+WINDOW = 100_000
 
 
 @dataclass
@@ -77,8 +81,9 @@ class _Record:
                                    sim.total_mass * 9.81, sim.config.checks.torque_saturation, 1)
         self._none = np.full((n, 3), np.nan)
         self._ones = np.ones(n)
-        self.round_trips: list = []  # sync: a sample published → its command received (s)
-        self.hops: list = []  # a command published → received (s)
+        # (the last WINDOW of each: a node may run for hours)
+        self.round_trips = deque(maxlen=WINDOW)  # sync: a sample published → its command received (s)
+        self.hops = deque(maxlen=WINDOW)  # a command published → received (s)
         self.fell, self.fall_reason = False, ""
 
     def update(self, tau: np.ndarray, t: float) -> None:
@@ -121,7 +126,6 @@ class SimNode:
 
     def __init__(self, params: SimNodeParams):
         rclpy = require_rclpy()
-        from geometry_msgs.msg import Twist  # noqa: F401 (the extra's set, checked here)
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64MultiArray
 
