@@ -11,7 +11,8 @@ from typing import Any, Optional
 from .gait import BipedParams, BipedPlanner, CrawlParams, CrawlPlanner
 from .robots import RobotConfig
 
-__all__ = ["crawl_params", "biped_params", "trot_params", "is_biped", "is_dynamic", "make_planner", "DYNAMIC_GAITS"]
+__all__ = ["crawl_params", "biped_params", "trot_params", "is_biped", "is_dynamic", "make_planner",
+           "commanded_planner", "check_commanded_gait", "DYNAMIC_GAITS"]
 
 #: The gaits :class:`~wbid.gait.TrotPlanner` plans (under the convex MPC, :mod:`wbid.trot_mpc`).
 DYNAMIC_GAITS = ("trot", "pace", "bound")
@@ -138,3 +139,36 @@ def make_planner(config: RobotConfig, feet: dict, com, distance: Optional[float]
     params = crawl_params(config, distance=None if steps is not None else distance, cycles=cycles,
                           **overrides)
     return CrawlPlanner(names, feet, com, params)
+
+
+def commanded_planner(config: RobotConfig, feet: dict, com, gait: str = "crawl", heading: float = 0.0):
+    """The planner of a walk driven by a velocity command (``planner.command(speed, lateral_speed,
+    yaw_rate)``, e.g. from a ROS ``Twist``), for a robot with four or more point feet:
+    "crawl" — :class:`~wbid.gait.CommandedCrawl` (one cycle at a time, up to the config's step per
+    cycle); a dynamic gait (:data:`DYNAMIC_GAITS`, four feet) —
+    :class:`~wbid.gait.commanded_trot.CommandedTrot` under the MPC (``planner.mpc_params``), up to
+    the config's ``[trot]`` speed forward, half of it sideways, 1 rad/s. Raises ValueError for a
+    robot or gait it cannot walk (:func:`check_commanded_gait`)."""
+    check_commanded_gait(config, gait)
+    names = tuple(config.foot_frames)
+    if gait == "crawl":
+        from .gait import CommandedCrawl
+
+        return CommandedCrawl(names, feet, com, crawl_params(config), initial_heading=heading)
+    from .gait.commanded_trot import CommandedTrot
+
+    params, mpc = trot_params(config, gait=gait)
+    planner = CommandedTrot(names, feet, com, params, initial_heading=heading, max_speed=abs(params.speed),
+                            max_lateral_speed=0.5 * abs(params.speed), max_yaw_rate=1.0)
+    planner.mpc_params = mpc
+    return planner
+
+
+def check_commanded_gait(config: RobotConfig, gait: str) -> None:
+    """ValueError when :func:`commanded_planner` cannot walk ``config`` with ``gait``."""
+    n = len(config.foot_frames)
+    if config.has_soles or n < 4:
+        raise ValueError(f"a commanded walk needs four or more point feet; robot {config.name!r} has "
+                         f"{n}" + (" soles" if config.has_soles else " feet"))
+    if gait != "crawl" and (gait not in DYNAMIC_GAITS or n != 4):
+        raise ValueError(f"unknown gait {gait!r} (crawl, or for four feet {', '.join(DYNAMIC_GAITS)})")

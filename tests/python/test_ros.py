@@ -16,7 +16,6 @@ import pytest
 pytest.importorskip("rclpy")
 pytest.importorskip("mujoco")
 
-from wbid.gait import CommandedCrawl, CrawlParams  # noqa: E402
 from wbid.ros.joint_order import JointOrder  # noqa: E402
 
 # ------------------------------------------------------------------ pieces (no DDS)
@@ -37,44 +36,6 @@ def test_joint_order_maps_by_name_and_refuses_a_wrong_set():
         order.from_joint_state(["a", "b"], [1, 2])
     with pytest.raises(ValueError, match="2 values for 3 names"):
         order.from_joint_state(["a", "b", "c"], [1, 2])
-
-
-def _square_feet():
-    names = ["LH", "LF", "RH", "RF"]
-    feet = {"LF": [0.3, 0.2, 0.0], "RF": [0.3, -0.2, 0.0], "LH": [-0.3, 0.2, 0.0], "RH": [-0.3, -0.2, 0.0]}
-    return names, {k: np.array(v) for k, v in feet.items()}
-
-
-def test_commanded_crawl_plans_one_cycle_per_command_and_holds_without():
-    names, feet = _square_feet()
-    params = CrawlParams(step_length=0.1, com_shift_duration=0.5, swing_duration=0.4)
-    crawl = CommandedCrawl(names, feet, [0.0, 0.0, 0.5], params)
-    stand_end = crawl.current.duration
-    ref = crawl.reference(stand_end + 1.0)  # no command: standing, the CoM still
-    assert crawl.n_cycles == 0 and ref.swing_foot is None and np.allclose(ref.com_vel, 0)
-    cycle = crawl.segment_duration
-    assert crawl.max_speed == pytest.approx(0.1 / cycle)
-    assert crawl.command(1.0, 0.0) == (pytest.approx(crawl.max_speed), 0.0) and crawl.clipped == 1
-    t0 = stand_end + 1.0
-    crawl.reference(t0)
-    assert crawl.n_cycles == 1 and crawl.current.start_time == t0
-    assert crawl.current.params.step_length == pytest.approx(0.1)  # the speed's average over the cycle
-    # every foot steps once within the cycle, by the step length; then it stands
-    crawl.command(0.0)
-    end = crawl.reference(t0 + cycle + 1.0)
-    assert crawl.n_cycles == 1 and end.swing_foot is None
-    for f in names:
-        np.testing.assert_allclose(crawl.current.final_footholds[f], feet[f] + [0.1, 0, 0], atol=1e-12)
-    assert end.com_pos[0] == pytest.approx(0.1, abs=1e-9)
-    # a second cycle, turning: it starts from the first one's footholds and heading
-    crawl.command(0.5 * crawl.max_speed, 0.1)
-    t1 = t0 + cycle + 2.0
-    crawl.reference(t1)
-    assert crawl.n_cycles == 2 and crawl.planned_distance == pytest.approx(0.15)
-    assert crawl.current.pose(0)[1] == pytest.approx(0.0)
-    assert crawl.reference(t1 + cycle).heading == pytest.approx(0.1 * cycle, rel=1e-9)
-    with pytest.raises(ValueError):
-        crawl.command(math.nan)
 
 
 def test_standing_state_levels_the_base_and_puts_the_feet_on_the_ground():
@@ -190,7 +151,7 @@ def _wait_exit(proc, timeout, what):
 
 
 def test_hyq_stands_then_crawls_0p3_m_on_a_twist_over_dds():
-    """The whole loop over DDS (examples/ros_crawl.py): wbid's estimator from the simulated IMU and
+    """The whole loop over DDS (examples/ros_walk.py): wbid's estimator from the simulated IMU and
     encoders (noisy), the effort controller's joint order reversed on both sides, a Twist from
     t = 5 s until the simulator has the base 0.225 m ahead (the cycle under way completes: 2 × 0.15 m)."""
     import subprocess
@@ -203,7 +164,7 @@ def test_hyq_stands_then_crawls_0p3_m_on_a_twist_over_dds():
 
     config = load_config("hyq")
     names = ",".join(reversed(MujocoSim(config).joint_map.joint_names))
-    run = subprocess.run([sys.executable, str(ROOT / "examples/ros_crawl.py"), "--quick", "--joint-names", names],
+    run = subprocess.run([sys.executable, str(ROOT / "examples/ros_walk.py"), "--quick", "--joint-names", names],
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout + run.stderr
     lines = {k: json.loads(v) for k, v in (line.split(": ", 1) for line in run.stdout.splitlines()
@@ -221,6 +182,33 @@ def test_hyq_stands_then_crawls_0p3_m_on_a_twist_over_dds():
     assert s["contact_slip_max"] <= checks.max_foot_slip, s
     assert s["tau_saturated_fraction"] <= checks.max_saturated_fraction, s
     assert 0.9 * 0.597 < s["base_height_min"] and s["base_height_max"] < 1.1 * 0.597, s
+
+
+def test_go2_trots_2_m_on_a_twist_over_dds():
+    """A dynamic gait on the Twist: Go2's commanded trot (wbid.gait.commanded_trot) under the MPC,
+    1 m/s from t = 1 s until the simulator has it 1.5 m ahead (then it brakes at 1 m/s² and trots in
+    place), wbid's estimator from the noisy sensors (its dynamic-gait tuning)."""
+    import subprocess
+    import sys
+
+    from script_output import ROOT
+
+    from wbid.robots import load_config
+    from wbid.walk_results import _trot_checks
+
+    run = subprocess.run([sys.executable, str(ROOT / "examples/ros_walk.py"), "--robot", "go2", "--gait", "trot",
+                          "--distance", "2", "--stand", "1"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout + run.stderr
+    lines = {k: json.loads(v) for k, v in (line.split(": ", 1) for line in run.stdout.splitlines()
+                                             if line.startswith(("sim: ", "controller: ")))}
+    s, c = lines["sim"], lines["controller"]
+    checks = _trot_checks(load_config("go2"))
+    assert not s["fell"], s["fall_reason"]
+    assert s["damping_steps"] == 0 and c["qp_failures"] == 0 and c["mpc_failures"] == 0
+    assert c["gait"] == "trot" and c["mpc_solves"] >= 0.9 * s["sim_time"] / 0.01
+    assert 1.9 <= s["displacement_x"] <= 2.2 and abs(s["displacement_y"]) < 0.1, s
+    assert c["planned_distance"] == pytest.approx(s["displacement_x"], abs=0.1)
+    assert s["contact_slip_max"] <= checks.max_foot_slip, s
 
 
 def test_sim_refuses_bad_commands_and_damps_without_fresh_ones(ros):
@@ -314,6 +302,7 @@ def test_controller_on_an_external_odometry_stands(ros):
 
 @pytest.mark.parametrize("args, message", [
     (["controller", "--robot", "talos"], "four or more point feet"),
+    (["controller", "--robot", "anymal_c_missing.toml"], "--robot"),
     (["controller", "--robot", "hyq", "--joint-names", "a,b"], "joint_names must name"),
     (["sim", "--robot", "hyq", "--joint-names", "lf_haa_joint"], "joint_names must name"),
 ])

@@ -4,7 +4,7 @@
 * :mod:`.support` -- support-polygon geometry and safe CoM targets.
 * :mod:`.crawl` -- :class:`CrawlPlanner` producing CoM / swing / load references;
   :mod:`.commanded` -- :class:`CommandedCrawl`, a crawl planned a cycle at a time from a
-  velocity command.
+  velocity command (:mod:`.commanded_trot`: a trot that follows one).
 * :mod:`.biped` -- :class:`BipedPlanner`: footsteps, a ZMP reference, the CoM by preview
   control (:mod:`.preview_control`), the same references for a biped; a recovery step after a
   push (:mod:`.biped_push_recovery`).

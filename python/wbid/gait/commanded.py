@@ -44,7 +44,7 @@ class CommandedCrawl:
 
     Attributes: ``current`` (the cycle being walked, or the last one, as a :class:`CrawlPlanner`;
     the first is the standing plan), ``n_cycles`` (cycles planned so far), ``clipped`` (commands
-    clipped so far), ``last_error`` (why the last cycle could not be planned: the
+    clipped so far), ``lateral_ignored`` (commands with a lateral speed), ``last_error`` (why the last cycle could not be planned: the
     robot then keeps standing, or None).
     """
 
@@ -69,16 +69,19 @@ class CommandedCrawl:
         self._distance = 0.0
         self.n_cycles = 0
         self.clipped = 0
+        self.lateral_ignored = 0
         self.last_error: Optional[str] = None
         self._speed = 0.0
         self._yaw_rate = 0.0
 
     # ------------------------------------------------------------------ the command
-    def command(self, speed: float, yaw_rate: float = 0.0) -> tuple[float, float]:
+    def command(self, speed: float, lateral_speed: float = 0.0, yaw_rate: float = 0.0) -> tuple[float, float]:
         """Set the forward speed (m/s, body frame) and yaw rate (rad/s) for the next cycles;
-        returns them as followed (clipped; non-finite values raise ValueError)."""
-        if not (math.isfinite(speed) and math.isfinite(yaw_rate)):
-            raise ValueError(f"a command must be finite, got speed {speed!r}, yaw rate {yaw_rate!r}")
+        returns them as followed (clipped; non-finite values raise ValueError). A crawl steps
+        along its heading: a lateral speed is not followed (counted in ``lateral_ignored``)."""
+        if not (math.isfinite(speed) and math.isfinite(lateral_speed) and math.isfinite(yaw_rate)):
+            raise ValueError(f"a command must be finite, got {speed!r}, {lateral_speed!r}, {yaw_rate!r}")
+        self.lateral_ignored += abs(lateral_speed) > self.deadband
         s = min(max(float(speed), -self.max_speed), self.max_speed)
         w = min(max(float(yaw_rate), -self.max_yaw_rate), self.max_yaw_rate)
         if (s, w) != (speed, yaw_rate):

@@ -27,6 +27,9 @@ def add_ros_parser(sub, common, robots, positive_float, solvers) -> None:
 
     c = nodes.add_parser("controller", parents=[common, both],
                          help="JointState + Imu (+ Odometry) and a Twist in, joint efforts out")
+    c.add_argument("--gait", choices=("crawl", "trot", "pace", "bound"), default="crawl",
+                   help="crawl (planned a cycle at a time; default) or a dynamic gait under the convex MPC "
+                        "(four point feet)")
     c.add_argument("--rate", type=positive_float, default=1000.0, help="control rate, Hz (default 1000)")
     c.add_argument("--sensor-rate", type=positive_float, default=1000.0, help="sample rate, Hz (default 1000)")
     c.add_argument("--estimator", choices=("wbid", "odometry"), default="wbid",
@@ -71,7 +74,7 @@ def ros_command(args, usage_error) -> int:
     if args.node == "controller":
         from .controller_node import ControllerNodeParams, main
 
-        params = ControllerNodeParams(rate=args.rate, sensor_rate=args.sensor_rate, estimator=args.estimator,
+        params = ControllerNodeParams(gait=args.gait, rate=args.rate, sensor_rate=args.sensor_rate, estimator=args.estimator,
                                       early_command=not args.estimate_first,
                                       stale_timeout=args.stale_timeout, cmd_vel_timeout=args.cmd_vel_timeout,
                                       markers_rate=args.markers_rate, solver=args.solver, **common)

@@ -47,6 +47,7 @@ class ControllerNodeParams:
     joint_names: Optional[tuple] = None  # the effort controller's joints (default: wbid's order)
     rate: float = 1000.0  # Hz of control (at most the sensors')
     sensor_rate: float = 1000.0  # Hz of the samples (the estimator's step)
+    gait: str = "crawl"  # or a dynamic gait: trot, pace, bound (under the convex MPC)
     estimator: str = "wbid"  # or "odometry": the base from "odom"
     early_command: bool = True  # command before the estimator's update (see the module docstring)
     stale_timeout: float = 0.1  # s wall
@@ -99,13 +100,13 @@ class ControllerNode:
             raise ValueError(f"estimator must be 'wbid' or 'odometry', got {p.estimator!r}")
         if not (p.rate > 0 and p.sensor_rate > 0 and p.stale_timeout > 0 and p.cmd_vel_timeout >= 0):
             raise ValueError("rate, sensor_rate, stale_timeout must be > 0 and cmd_vel_timeout >= 0")
+        from ..walk_planning import DYNAMIC_GAITS, check_commanded_gait
+
         self.config = load_config(p.robot)
-        if len(self.config.foot_frames) < 4 or self.config.has_soles:
-            raise ValueError(f"wbid ros controller walks robots with four or more point feet (a crawl); "
-                             f"{self.config.name!r} has {len(self.config.foot_frames)} feet"
-                             + (" on soles" if self.config.has_soles else ""))
+        check_commanded_gait(self.config, p.gait)  # before any set-up
+        dynamic = p.gait in DYNAMIC_GAITS
         self.wc = WalkController(self.config, self.config.urdf_text(), solver=p.solver,
-                                 gains=self.config.walk_gains)
+                                 gains=self.config.trot_gains if dynamic else self.config.walk_gains)
         self.order = JointOrder(self.wc.robot.actuated_joint_names, p.joint_names)
         self.dt = 1.0 / p.sensor_rate
         self.period = 1.0 / p.rate
@@ -114,7 +115,8 @@ class ControllerNode:
         from ..sim.sensors import SensorParams
 
         # (the data-sheet sensors' tuning: the node does not know the robot's actual noise)
-        self.estimator = BaseEstimator(self.config, self.dt, EstimatorParams.from_sensors(SensorParams()))
+        tuning = (EstimatorParams.for_dynamic_gait if dynamic else EstimatorParams.from_sensors)(SensorParams())
+        self.estimator = BaseEstimator(self.config, self.dt, tuning)
         self.t0_ns: Optional[int] = None
         self._last_ns = -1
         self._last_control = -math.inf
@@ -126,9 +128,8 @@ class ControllerNode:
         self.controls = 0
         self.tau = np.zeros(len(self.order.model_names))
         self.ref = self.offset = self.sol = None
-        self.twist = (0.0, 0.0)
+        self.twist = (0.0, 0.0, 0.0)
         self.twist_wall = -math.inf
-        self.lateral_ignored = 0
         self.stats = _Stats()
 
         self.node = n = rclpy.create_node("wbid_controller")
@@ -161,13 +162,11 @@ class ControllerNode:
                 self._watchdog()
 
     def _on_twist(self, msg) -> None:
-        vx, wz = float(msg.linear.x), float(msg.angular.z)
-        if not (math.isfinite(vx) and math.isfinite(wz)):
+        command = (float(msg.linear.x), float(msg.linear.y), float(msg.angular.z))
+        if not all(math.isfinite(x) for x in command):
             self.node.get_logger().warning("cmd_vel with non-finite values ignored")
             return
-        if abs(msg.linear.y) > 1e-6:
-            self.lateral_ignored += 1
-        self.twist, self.twist_wall = (vx, wz), time.perf_counter()
+        self.twist, self.twist_wall = command, time.perf_counter()
 
     def _try_tick(self) -> None:
         from .messages import nanoseconds
@@ -266,9 +265,8 @@ class ControllerNode:
         return q, v
 
     def _start(self, ns: int, reading, odom):
-        from ..gait import CommandedCrawl
         from ..locomotion import Locomotion
-        from ..walk_planning import crawl_params
+        from ..walk_planning import commanded_planner
         from .messages import base_state
 
         self.t0_ns = ns
@@ -285,19 +283,17 @@ class ControllerNode:
         self.estimator.reset(q, v)
         self._q_est, self._v_est = q.copy(), v.copy()
         com0, feet0 = self.wc.start(q, v, heading0=heading)
-        planner = CommandedCrawl(self.config.foot_frames, feet0, com0, crawl_params(self.config),
-                                 initial_heading=heading)
+        planner = commanded_planner(self.config, feet0, com0, self.params.gait, heading)
         self.loco = Locomotion(self.config, self.wc, planner, push_recovery=False)
-        self.node.get_logger().info(
-            f"{self.config.name}: started at the first sample (estimator {self.params.estimator}); "
-            f"cmd_vel up to {planner.max_speed:.3f} m/s, {planner.max_yaw_rate:.2f} rad/s")
+        self.node.get_logger().info(f"{self.config.name}: {self.params.gait} started at the first sample "
+                                    f"(estimator {self.params.estimator})")
         return q, v
 
     def _command_twist(self, now: float) -> None:
-        vx, wz = self.twist
+        command = self.twist
         if self.params.cmd_vel_timeout > 0 and now - self.twist_wall > self.params.cmd_vel_timeout:
-            vx, wz = 0.0, 0.0
-        self.loco.planner.command(vx, wz)
+            command = (0.0, 0.0, 0.0)
+        self.loco.planner.command(*command)
 
     # ------------------------------------------------------------------ outputs
     def _periodic(self, stamp) -> None:
@@ -320,9 +316,9 @@ class ControllerNode:
             "qp_status": str(sol.status).split(".")[-1] if sol is not None else "none",
             "step_time_us": f"{sol.timings.total:.1f}" if sol is not None else "nan",
             "qp_failures": str(self.wc.failures), "ticks": str(self.ticks), "estimator": self.params.estimator,
-            "command": f"{self.twist[0]:.3f} m/s, {self.twist[1]:.3f} rad/s",
-            "cycles": str(planner.n_cycles if planner else 0),
-            "plan_error": (planner.last_error or "") if planner else "", "stale_events": str(self.stale_events),
+            "command": "forward {:.3f} m/s, lateral {:.3f} m/s, yaw {:.3f} rad/s".format(*self.twist),
+            "cycles": str(getattr(planner, "n_cycles", 0)),
+            "plan_error": getattr(planner, "last_error", None) or "", "stale_events": str(self.stale_events),
         }
 
     def publish_diagnostics(self, level: Optional[bytes] = None, message: str = "") -> None:
@@ -362,9 +358,12 @@ class ControllerNode:
         planner = self.loco.planner if self.loco is not None else None
         out = dict(robot=self.config.name, estimator=self.params.estimator, samples=self.ticks,
                    controls=self.controls, qp_failures=self.wc.failures, stale_events=self.stale_events,
-                   cycles=planner.n_cycles if planner else 0, clipped_commands=planner.clipped if planner else 0,
+                   gait=self.params.gait, cycles=getattr(planner, "n_cycles", 0),
+                   clipped_commands=planner.clipped if planner else 0,
                    planned_distance=planner.planned_distance if planner else 0.0,
-                   lateral_ignored=self.lateral_ignored)
+                   lateral_ignored=getattr(planner, "lateral_ignored", 0))
+        if self.loco is not None:
+            out.update(self.loco.summary())  # a dynamic gait's MPC figures, touchdowns
         out.update(self.stats.summary())
         return out
 

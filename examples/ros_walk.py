@@ -1,13 +1,16 @@
-"""HyQ over ROS 2: the MuJoCo robot and wbid's controller as two nodes talking over DDS
+"""A quadruped over ROS 2: the MuJoCo robot and wbid's controller as two nodes talking over DDS
 (`wbid ros sim`, `wbid ros controller`), driven by a `geometry_msgs/Twist` as a joystick would.
 
 The robot stands for `--stand` s, then walks while this script publishes a forward Twist, until the
-simulator's ground truth has it `--distance` minus half a step ahead (the cycle under way then
-completes), and stands again. Prints both nodes' summaries (JSON, one line each) and the distance.
+simulator's ground truth has it `--distance` ahead less what it covers after the command stops (a
+crawl: half a step, the cycle under way completes; a trot: its braking at 1 m/s²), and stands (a
+crawl) or trots in place. Prints both nodes' summaries (JSON, one line each) and the distance.
 
-    .venv/bin/python examples/ros_crawl.py [--distance 0.3] [--stand 5] [--speed 0.1]
+    .venv/bin/python examples/ros_walk.py                       # HyQ crawls 0.3 m
+    .venv/bin/python examples/ros_walk.py --robot go2 --gait trot --distance 3
 
-(`--quick` is the default run. The speed is clipped to the crawl's own, one config step per cycle.)
+(`--quick` is the default run. A crawl's speed is clipped to its own, one config step per cycle;
+a trot's default is the config's [trot] speed.)
 """
 
 import argparse
@@ -26,26 +29,35 @@ from wbid.robots import load_config
 from wbid.ros.inbox import Inbox
 from wbid.ros.launch import ros_env, start_node, stop
 from wbid.ros.messages import QOS, seconds
-from wbid.walk_planning import crawl_params
+from wbid.walk_planning import crawl_params, trot_params
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robot", default="hyq")
+    parser.add_argument("--gait", default="crawl", choices=("crawl", "trot", "pace", "bound"))
     parser.add_argument("--distance", type=float, default=0.3, help="m to walk (default 0.3)")
     parser.add_argument("--stand", type=float, default=5.0, help="s standing before the Twist (default 5)")
-    parser.add_argument("--speed", type=float, default=0.1, help="commanded m/s (default 0.1, clipped)")
+    parser.add_argument("--speed", type=float, default=None,
+                        help="commanded m/s (default: a crawl 0.1, clipped; a trot the config's)")
     parser.add_argument("--joint-names", default=None, help="comma-separated effort-controller joint order")
     parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (default: from the pid)")
     parser.add_argument("--quick", action="store_true", help="the default run (for the tests)")
     args = parser.parse_args()
 
     config = load_config(args.robot)
-    gait = crawl_params(config)
-    cycle = gait.cycle_duration(len(config.foot_frames)) + gait.com_shift_duration  # a commanded cycle
-    step = gait.step_length
-    cycles = max(1, math.ceil(args.distance / step - 1e-9))
-    duration = args.stand + cycles * cycle + 1.0
+    if args.gait == "crawl":
+        gait = crawl_params(config)
+        cycle = gait.cycle_duration(len(config.foot_frames)) + gait.com_shift_duration  # a commanded cycle
+        speed = 0.1 if args.speed is None else args.speed
+        cycles = max(1, math.ceil(args.distance / gait.step_length - 1e-9))
+        duration = args.stand + cycles * cycle + 1.0
+        stop_at = args.distance - 0.5 * gait.step_length
+    else:  # the commanded trot brakes at 1 m/s² (CommandedTrot's default)
+        cruise = trot_params(config, gait=args.gait)[0].speed
+        speed = min(cruise if args.speed is None else args.speed, cruise)
+        duration = args.stand + args.distance / speed + speed + 2.0
+        stop_at = args.distance - 0.5 * speed ** 2
     domain = args.domain if args.domain is not None else 100 + os.getpid() % 100
     env = ros_env(domain)
     names = ["--joint-names", args.joint_names] if args.joint_names else []
@@ -53,7 +65,8 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         out = {k: os.path.join(tmp, f"{k}.json") for k in ("sim", "controller")}
         with open(os.path.join(tmp, "nodes.log"), "w") as log:
-            ctrl = start_node("controller", ["--robot", args.robot, "--summary", out["controller"], *names], env, log)
+            ctrl = start_node("controller", ["--robot", args.robot, "--gait", args.gait, "--summary", out["controller"],
+                                             *names], env, log)
             sim = start_node("sim", ["--robot", args.robot, "--duration", f"{duration:.3f}", "--summary", out["sim"],
                                      *names], env, log)
             context = rclpy.Context()
@@ -72,9 +85,9 @@ def main():
                         px = inbox.latest["truth"].pose.pose.position.x
                         x0 = px if x0 is None else x0
                         x = px - x0
-                    done = done or x >= args.distance - 0.5 * step
+                    done = done or x >= stop_at
                     cmd = Twist()
-                    cmd.linear.x = args.speed if t >= args.stand and not done else 0.0
+                    cmd.linear.x = speed if t >= args.stand and not done else 0.0
                     pub.publish(cmd)
             finally:
                 node.destroy_node()
