@@ -13,7 +13,7 @@ Topics, parameters and safety behaviour: docs/ros2.md. rclpy is imported by the 
 only, so the rest of wbid works without the extra.
 """
 
-__all__ = ["require_rclpy", "init"]
+__all__ = ["require_rclpy", "init", "run_node"]
 
 
 def require_rclpy():
@@ -42,3 +42,30 @@ def init(ros_args=()):
     signal.signal(signal.SIGINT, interrupt)
     rclpy.init(args=["wbid", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
     return rclpy
+
+
+def run_node(make, run, summary_path=None, ros_args=()) -> int:
+    """A node's life: :func:`init`, ``node = make()``, ``run(node)`` (its summary) until it ends or
+    a SIGINT / SIGTERM (then ``node.summary()`` with ``interrupted``), ``node.close()``, the summary
+    printed and written to ``summary_path`` (JSON). Returns the exit code (0)."""
+    import json
+
+    rclpy = init(ros_args)
+    from rclpy.executors import ExternalShutdownException
+
+    node = None
+    summary: dict = {}
+    try:
+        node = make()
+        summary = run(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        summary = dict(node.summary(), interrupted=True) if node is not None else {}
+    finally:
+        if node is not None:
+            node.close()
+        rclpy.try_shutdown()
+    if summary_path:
+        with open(summary_path, "w") as f:
+            json.dump(summary, f, indent=1)
+    print(json.dumps(summary, indent=1))
+    return 0

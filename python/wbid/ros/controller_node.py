@@ -25,7 +25,6 @@ time) → zero efforts each 10 ms and an ERROR diagnostic saying why, until samp
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections import deque
@@ -381,24 +380,7 @@ class ControllerNode:
 def main(params: ControllerNodeParams, ros_args=()) -> int:
     """Spin the controller node until SIGINT / SIGTERM; write the summary (``params.summary``).
     ``ros_args``: ROS 2's arguments (``--ros-args -r joint_efforts:=/effort_controller/commands ...``)."""
-    from . import init
+    from . import run_node
 
-    rclpy = init(ros_args)
-    from rclpy.executors import ExternalShutdownException
-
-    node = None
-    try:
-        node = ControllerNode(params)
-        node.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        summary = node.summary() if node is not None else {}
-        if node is not None:
-            node.close()
-        rclpy.try_shutdown()
-    if params.summary:
-        with open(params.summary, "w") as f:
-            json.dump(summary, f, indent=1)
-    print(json.dumps(summary, indent=1))
-    return 0
+    return run_node(lambda: ControllerNode(params), lambda node: node.spin() or node.summary(), params.summary,
+                    ros_args)

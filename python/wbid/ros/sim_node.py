@@ -20,7 +20,6 @@ a malformed command (wrong size, non-finite) is refused, counted and never reach
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections import deque
@@ -326,25 +325,6 @@ class SimNode:
 def main(params: SimNodeParams, ros_args=()) -> int:
     """Run the sim node until it ends or is shut down; write the summary (``params.summary``).
     ``ros_args``: ROS 2's arguments (``--ros-args -r joint_efforts:=/effort_controller/commands ...``)."""
-    from . import init
+    from . import run_node
 
-    rclpy = init(ros_args)
-    from rclpy.executors import ExternalShutdownException
-
-    node = None
-    summary: dict = {}
-    try:
-        node = SimNode(params)
-        summary = node.run()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        summary = node.summary() if node is not None else {}
-        summary["interrupted"] = True
-    finally:
-        if node is not None:
-            node.close()
-        rclpy.try_shutdown()
-    if params.summary:
-        with open(params.summary, "w") as f:
-            json.dump(summary, f, indent=1)
-    print(json.dumps(summary, indent=1))
-    return 0
+    return run_node(lambda: SimNode(params), SimNode.run, params.summary, ros_args)
