@@ -31,19 +31,25 @@ class Locomotion:
             (:meth:`~wbid.walk_controller.WalkController.start`).
         planner: a :class:`~wbid.gait.CrawlPlanner`, :class:`~wbid.gait.BipedPlanner`,
             :class:`~wbid.gait.TrotPlanner` (then a :class:`~wbid.trot_mpc.TrotMpc` plans its
-            forces) or :class:`~wbid.gait.CommandedCrawl`.
+            forces), :class:`~wbid.gait.CommandedCrawl` or
+            :class:`~wbid.gait.commanded_trot.CommandedTrot`.
         push_recovery: detect pushes from the controller's CoM state and step (crawl and biped
             plans: :mod:`wbid.gait.push_recovery`; a commanded crawl has none).
         early_touchdown: a swinging foot that touches down in the second half of its swing ends
             it there (the plan re-timed).
+        record: keep ``touchdowns`` and ``support`` (a walk's logs; False for a controller that
+            runs for hours: only ``early_touchdowns`` is counted).
 
     Attributes: ``mpc``, ``recovery`` (None when unused), ``touchdowns`` ([(t, foot, offset from
-    the plan)]), ``support`` / ``support_t`` (the support polygon of every new phase and its time).
+    the plan)]), ``early_touchdowns`` (their number before the plan's time), ``support`` /
+    ``support_t`` (the support polygon of every new phase and its time).
     """
 
     def __init__(self, config: "RobotConfig", controller: "WalkController", planner: Any, push_recovery: bool = True,
-                 early_touchdown: bool = True):
+                 early_touchdown: bool = True, record: bool = True):
         self.wc = controller
+        self.record = bool(record)
+        self.early_touchdowns = 0
         self.planner = planner
         self.early_touchdown = bool(early_touchdown)
         self.mpc = None
@@ -89,7 +95,9 @@ class Locomotion:
             at = (foot_at or self.believed_foot)(foot)
             offset = planner.touchdown_offset(foot, t)  # (before the touchdown moves the plan)
             if planner.touchdown(foot, t, at):
-                self.touchdowns.append((t, foot, offset))
+                self.early_touchdowns += offset < 0
+                if self.record:
+                    self.touchdowns.append((t, foot, offset))
                 landed = True
         if landed:
             ref = planner.reference(t)
@@ -99,7 +107,7 @@ class Locomotion:
             ref = self.recovery.update(t, ref, *controller_state(self.wc)) or ref
         if self.mpc is not None:
             ref = self.mpc.plan(t, ref)
-        if ref.phase is not self._last_phase:
+        if ref.phase is not self._last_phase and self.record:
             self._last_phase = ref.phase
             self.support.append(np.array(ref.support_polygon))
             self.support_t.append(t)
@@ -115,7 +123,7 @@ class Locomotion:
         if self.recovery is not None:
             out.update(self.recovery.summary())
         if self.mpc is not None:
-            out["early_touchdowns"] = sum(1 for _, _, dt in self.touchdowns if dt < 0)
+            out["early_touchdowns"] = self.early_touchdowns
             out["late_touchdowns"] = int(self.planner.late_touchdowns)
             out.update(self.mpc.summary())
         return out

@@ -283,7 +283,7 @@ class ControllerNode:
         self._q_est, self._v_est = q.copy(), v.copy()
         com0, feet0 = self.wc.start(q, v, heading0=heading)
         planner = commanded_planner(self.config, feet0, com0, self.params.gait, heading)
-        self.loco = Locomotion(self.config, self.wc, planner, push_recovery=False)
+        self.loco = Locomotion(self.config, self.wc, planner, push_recovery=False, record=False)
         self.node.get_logger().info(f"{self.config.name}: {self.params.gait} started at the first sample "
                                     f"(estimator {self.params.estimator})")
         return q, v

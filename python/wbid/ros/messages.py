@@ -11,7 +11,8 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-__all__ = ["QOS", "stamp", "seconds", "joint_state", "imu", "odometry", "base_state", "efforts", "command_vector"]
+__all__ = ["QOS", "stamp", "seconds", "nanoseconds", "joint_state", "imu", "odometry", "base_state", "efforts",
+           "command_vector"]
 
 #: Reliable, newest sample only: a late sample is useless to a controller, a lost one stalls a
 #: lock-step simulation. (A best-effort subscriber, e.g. a plotter, still matches it.)
