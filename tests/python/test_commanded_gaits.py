@@ -74,3 +74,28 @@ def test_commanded_trot_ramps_to_the_command_and_continues_it_in_closed_form():
     assert trot.gait_active(100.0) and trot.duration == math.inf
     with pytest.raises(ValueError):
         trot.command(math.inf)
+
+
+def test_commanded_crawl_keeps_standing_and_says_why_when_a_cycle_cannot_be_planned(monkeypatch):
+    """A margin the full support polygon has (0.2 m) but no three-foot triangle (0.14 m): the
+    cycle is refused, the robot stands, the reason is kept, and the same command is not retried."""
+    import wbid.gait.commanded as commanded
+
+    names, feet = _square_feet()
+    crawl = CommandedCrawl(names, feet, [0.0, 0.0, 0.5], CrawlParams(com_margin=0.15))
+    crawl.command(0.01)
+    t = crawl.current.duration + 0.1
+    ref = crawl.reference(t)
+    assert crawl.n_cycles == 0 and "step 0" in crawl.last_error and ref.swing_foot is None
+    built = []
+
+    def refused(*args, **kwargs):
+        built.append(1)
+        raise ValueError("x")
+
+    monkeypatch.setattr(commanded, "CrawlPlanner", refused)
+    crawl.reference(t + 0.001)
+    assert not built  # the same command: not tried again
+    crawl.command(0.02)
+    crawl.reference(t + 0.002)
+    assert built == [1] and crawl.last_error == "x"

@@ -71,6 +71,7 @@ class CommandedCrawl:
         self.clipped = 0
         self.lateral_ignored = 0
         self.last_error: Optional[str] = None
+        self._failed: Optional[tuple] = None  # the command whose cycle could not be planned
         self._speed = 0.0
         self._yaw_rate = 0.0
 
@@ -111,7 +112,7 @@ class CommandedCrawl:
     def reference(self, t: float):
         """The reference at ``t`` (a new cycle is planned here when the last has ended and the
         command moves)."""
-        if t >= self.current.duration and self.moving_command:
+        if t >= self.current.duration and self.moving_command and (self._speed, self._yaw_rate) != self._failed:
             self._plan_cycle(float(t))
         return self.current.reference(t)
 
@@ -129,8 +130,9 @@ class CommandedCrawl:
                                initial_heading=end.heading, start_time=t)
         except ValueError as e:  # e.g. a support triangle too small: keep standing, say why
             self.last_error = str(e)
+            self._failed = (self._speed, self._yaw_rate)  # (not tried again until the command changes)
             return
-        self.last_error = None
+        self.last_error, self._failed = None, None
         self.current = nxt
         self.n_cycles += 1
         self._distance += abs(nxt.params.step_length)
