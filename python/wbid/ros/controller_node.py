@@ -4,8 +4,8 @@ In: ``joint_states`` (``sensor_msgs/JointState``: positions, velocities, measure
 estimator's contact forces; without efforts, the last command stands in), ``imu``
 (``sensor_msgs/Imu``: rates and specific force), with ``estimator=odometry`` also ``odom``
 (``nav_msgs/Odometry``, an external estimate of the base), and ``cmd_vel``
-(``geometry_msgs/Twist``: forward speed ``linear.x``, yaw rate ``angular.z``; zero when none
-came for ``cmd_vel_timeout`` s). A sample is used once its JointState, Imu (and Odometry) of the
+(``geometry_msgs/Twist``: forward speed ``linear.x``, lateral ``linear.y`` (a trot's), yaw rate
+``angular.z``; zero when none came for ``cmd_vel_timeout`` s). A sample is used once its JointState, Imu (and Odometry) of the
 same stamp have all arrived.
 
 Out: ``joint_efforts`` (``std_msgs/Float64MultiArray`` in the ``joint_names`` order: what a
@@ -14,13 +14,15 @@ ros2_control ``forward_command_controller`` with effort interfaces takes), ``dia
 ``markers`` (:mod:`.markers`).
 
 Per sample: wbid's estimator (:class:`wbid.estimation.BaseEstimator`, IMU + leg kinematics; its
-odometry frame starts at the robot's first pose, yaw 0, feet on z = 0) → the commanded crawl
-(:class:`wbid.gait.CommandedCrawl`) → :class:`wbid.locomotion.Locomotion` → efforts, at ``rate``
-Hz (the estimator at every sample). ``early_command`` (default) hides the estimator's time from the
-latency: the command is computed from the sample's joints and the last estimate's base predicted one
-sample ahead, published, and only then is the estimator updated with the sample (≈ 0.4 ms in
-Python; the base state the command uses is one sample old, its joints fresh). Stale data (no complete sample for ``stale_timeout`` s of wall
-time) → zero efforts each 10 ms and an ERROR diagnostic saying why, until samples come back.
+odometry frame starts at the robot's first pose, yaw 0, feet on z = 0) → the commanded planner
+(``gait``: :class:`wbid.gait.CommandedCrawl`, or :class:`wbid.gait.commanded_trot.CommandedTrot`
+under the convex MPC) → :class:`wbid.locomotion.Locomotion` → efforts, at ``rate`` Hz (the
+estimator at every sample). ``early_command`` (default) hides the estimator's time from the
+latency: the command is computed from the sample's joints and the last estimate's base predicted
+one sample ahead, published, and only then is the estimator updated with the sample (≈ 0.4 ms in
+Python; the base state the command uses is one sample old, its joints fresh). Stale data (no
+complete sample for ``stale_timeout`` s of wall time) → zero efforts each 10 ms and an ERROR
+diagnostic saying why, until samples come back.
 """
 
 from __future__ import annotations
