@@ -150,26 +150,31 @@ def _wait_exit(proc, timeout, what):
         pytest.fail(f"{what} did not finish within {timeout} s")
 
 
-def test_hyq_stands_then_crawls_0p3_m_on_a_twist_over_dds():
-    """The whole loop over DDS (examples/ros_walk.py): wbid's estimator from the simulated IMU and
-    encoders (noisy), the effort controller's joint order reversed on both sides, a Twist from
-    t = 5 s until the simulator has the base 0.225 m ahead (the cycle under way completes: 2 × 0.15 m)."""
+def _run_walk_example(*args) -> tuple[dict, dict]:
+    """examples/ros_walk.py with ``args``: the (sim, controller) summaries it prints."""
     import subprocess
     import sys
 
     from script_output import ROOT
 
+    run = subprocess.run([sys.executable, str(ROOT / "examples/ros_walk.py"), *args], cwd=ROOT, capture_output=True,
+                         text=True, timeout=300)
+    assert run.returncode == 0, run.stdout + run.stderr
+    lines = {k: json.loads(v) for k, v in (line.split(": ", 1) for line in run.stdout.splitlines()
+                                             if line.startswith(("sim: ", "controller: ")))}
+    return lines["sim"], lines["controller"]
+
+
+def test_hyq_stands_then_crawls_0p3_m_on_a_twist_over_dds():
+    """The whole loop over DDS (examples/ros_walk.py): wbid's estimator from the simulated IMU and
+    encoders (noisy), the effort controller's joint order reversed on both sides, a Twist from
+    t = 5 s until the simulator has the base 0.225 m ahead (the cycle under way completes: 2 × 0.15 m)."""
     from wbid.robots import load_config
     from wbid.sim import MujocoSim
 
     config = load_config("hyq")
     names = ",".join(reversed(MujocoSim(config).joint_map.joint_names))
-    run = subprocess.run([sys.executable, str(ROOT / "examples/ros_walk.py"), "--quick", "--joint-names", names],
-                         cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert run.returncode == 0, run.stdout + run.stderr
-    lines = {k: json.loads(v) for k, v in (line.split(": ", 1) for line in run.stdout.splitlines()
-                                             if line.startswith(("sim: ", "controller: ")))}
-    s, c = lines["sim"], lines["controller"]
+    s, c = _run_walk_example("--quick", "--joint-names", names)
     checks = config.checks
     assert not s["fell"], s["fall_reason"]
     assert s["sim_time"] == pytest.approx(5 + 2 * 5.3 + 1) and s["damping_steps"] == 0 and s["refused_commands"] == 0
@@ -188,20 +193,10 @@ def test_go2_trots_2_m_on_a_twist_over_dds():
     """A dynamic gait on the Twist: Go2's commanded trot (wbid.gait.commanded_trot) under the MPC,
     1 m/s from t = 1 s until the simulator has it 1.5 m ahead (then it brakes at 1 m/s² and trots in
     place), wbid's estimator from the noisy sensors (its dynamic-gait tuning)."""
-    import subprocess
-    import sys
-
-    from script_output import ROOT
-
     from wbid.robots import load_config
     from wbid.walk_results import _trot_checks
 
-    run = subprocess.run([sys.executable, str(ROOT / "examples/ros_walk.py"), "--robot", "go2", "--gait", "trot",
-                          "--distance", "2", "--stand", "1"], cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert run.returncode == 0, run.stdout + run.stderr
-    lines = {k: json.loads(v) for k, v in (line.split(": ", 1) for line in run.stdout.splitlines()
-                                             if line.startswith(("sim: ", "controller: ")))}
-    s, c = lines["sim"], lines["controller"]
+    s, c = _run_walk_example("--robot", "go2", "--gait", "trot", "--distance", "2", "--stand", "1")
     checks = _trot_checks(load_config("go2"))
     assert not s["fell"], s["fall_reason"]
     assert s["damping_steps"] == 0 and c["qp_failures"] == 0 and c["mpc_failures"] == 0

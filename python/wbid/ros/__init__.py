@@ -13,7 +13,18 @@ Topics, parameters and safety behaviour: docs/ros2.md. rclpy is imported by the 
 only, so the rest of wbid works without the extra.
 """
 
-__all__ = ["require_rclpy", "init", "run_node"]
+__all__ = ["require_rclpy", "init", "run_node", "WINDOW", "median_p99"]
+
+#: samples kept for a node's figures (latencies, step times): the last 100 s at 1 kHz
+WINDOW = 100_000
+
+
+def median_p99(name: str, values, scale: float = 1.0) -> dict:
+    """``{name_median_us, name_p99_us}`` of ``values`` × ``scale`` (NaN when there are none)."""
+    import numpy as np
+
+    a = np.asarray(values, dtype=float) * scale if len(values) else np.array([np.nan])
+    return {f"{name}_median_us": float(np.median(a)), f"{name}_p99_us": float(np.percentile(a, 99))}
 
 
 def require_rclpy():

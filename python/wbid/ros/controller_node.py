@@ -35,7 +35,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import require_rclpy
+from . import WINDOW, median_p99, require_rclpy
 
 __all__ = ["ControllerNodeParams", "ControllerNode", "main"]
 
@@ -61,21 +61,14 @@ class ControllerNodeParams:
 
 class _Stats:
     def __init__(self):
-        from .sim_node import WINDOW
-
         # (the last WINDOW ticks: a node may run for hours)
         self.step_us = deque(maxlen=WINDOW)
         self.latency_us = deque(maxlen=WINDOW)
         self.compute_us = deque(maxlen=WINDOW)
 
-    @staticmethod
-    def _pct(a, k) -> float:
-        return float(np.percentile(a, k)) if len(a) else float("nan")
-
     def summary(self) -> dict:
-        return dict(step_time_median_us=self._pct(self.step_us, 50), step_time_p99_us=self._pct(self.step_us, 99),
-                    latency_median_us=self._pct(self.latency_us, 50), latency_p99_us=self._pct(self.latency_us, 99),
-                    compute_median_us=self._pct(self.compute_us, 50), compute_p99_us=self._pct(self.compute_us, 99))
+        return {**median_p99("step_time", self.step_us), **median_p99("latency", self.latency_us),
+                **median_p99("compute", self.compute_us)}
 
 
 class ControllerNode:
@@ -278,9 +271,9 @@ class ControllerNode:
         heading = 0.0
         if odom is not None:
             q[:7], v[:6] = base_state(odom)
-            import pinocchio as pin
+            from ..sim.conversions import base_rpy
 
-            heading = float(pin.rpy.matrixToRpy(pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix())[2])
+            heading = float(base_rpy(q)[2])
         self.estimator.reset(q, v)
         self._q_est, self._v_est = q.copy(), v.copy()
         com0, feet0 = self.wc.start(q, v, heading0=heading)
@@ -340,8 +333,6 @@ class ControllerNode:
         """Stale data → zero efforts (the drives' torque-off) and an ERROR diagnostic, every 10 ms."""
         from diagnostic_msgs.msg import DiagnosticStatus
 
-        from .messages import efforts
-
         if self.last_sample_wall is None or self.loco is None:  # not started: nothing to guard
             return
         age = time.perf_counter() - self.last_sample_wall
@@ -352,7 +343,7 @@ class ControllerNode:
             self.stale = True
             self.stale_events += 1
             self.node.get_logger().error(why + ": sending zero efforts")
-        self.pub_efforts.publish(efforts(np.zeros(len(self.order.ros_names)), self.order.ros_names))
+        self._publish_zero()
         self.publish_diagnostics(DiagnosticStatus.ERROR, why)
 
     def summary(self) -> dict:
@@ -368,13 +359,17 @@ class ControllerNode:
         out.update(self.stats.summary())
         return out
 
-    def close(self) -> None:
-        """A last zero command (the controller is going away), then the node."""
+    def _publish_zero(self) -> None:
+        """Zero efforts: the safe command (stale data, shutdown)."""
         from .messages import efforts
 
+        self.pub_efforts.publish(efforts(np.zeros(len(self.order.ros_names)), self.order.ros_names))
+
+    def close(self) -> None:
+        """A last zero command (the controller is going away), then the node."""
         try:
             if self.loco is not None:
-                self.pub_efforts.publish(efforts(np.zeros(len(self.order.ros_names)), self.order.ros_names))
+                self._publish_zero()
         finally:
             self.node.destroy_node()
 

@@ -28,12 +28,9 @@ from typing import Optional
 
 import numpy as np
 
-from . import require_rclpy
+from . import WINDOW, median_p99, require_rclpy
 
 __all__ = ["SimNodeParams", "SimNode", "main"]
-
-#: latencies kept for the summary: the last 100 s at 1 kHz
-WINDOW = 100_000
 
 
 @dataclass
@@ -89,33 +86,26 @@ class _Record:
         """After a step with the torques ``tau``."""
         from ..sim.conversions import base_rpy
         from ..stand import fall_reason
+        from ..walk_loop import plant_row
 
         sim = self.sim
         q = sim.state()[0]
-        contacts = sim.foot_contacts()
-        positions = sim.foot_positions()
-        com = np.array(sim.data.subtree_com[sim.base_body])
-        on = np.array([contacts[f][0] for f in sim.foot_frames])
-        self.metrics.update(t, com, com, q[:3], base_rpy(q), np.array([positions[f] for f in sim.foot_frames]),
-                            sim.foot_angular_velocities(), self._none, on, self._ones, on,
-                            np.array([contacts[f][1] for f in sim.foot_frames]), np.zeros_like(self._none), tau,
-                            False, 0.0)
+        row = plant_row(sim, sim.foot_frames)
+        on = row["contact"]
+        self.metrics.update(t, row["com"], row["com"], q[:3], base_rpy(q), row["feet"], row["foot_omega"], self._none,
+                            on, self._ones, on, row["forces"], np.zeros_like(self._none), tau, False, 0.0)
         if not self.fell:
             why = fall_reason(sim, self.nominal, t)
             self.fell, self.fall_reason = bool(why), why
 
     def summary(self) -> dict:
         q = self.sim.state()[0]
-        def us(x):
-            return np.asarray(x) * 1e6 if x else np.array([np.nan])
-
-        rt, hop = us(self.round_trips), us(self.hops)
         m = self.metrics.summary() if self.metrics.n else {}
         out = dict(displacement_x=float(q[0] - self.q0[0]), displacement_y=float(q[1] - self.q0[1]),
                    fell=self.fell, fall_reason=self.fall_reason)
         out.update({k: m[k] for k in self._KEYS if k in m})
-        out.update(round_trip_median_us=float(np.median(rt)), round_trip_p99_us=float(np.percentile(rt, 99)),
-                   command_hop_median_us=float(np.median(hop)), command_hop_p99_us=float(np.percentile(hop, 99)))
+        out.update(median_p99("round_trip", self.round_trips, 1e6))
+        out.update(median_p99("command_hop", self.hops, 1e6))
         return out
 
 
