@@ -53,9 +53,12 @@ def _plan_kwargs(args) -> tuple:
 
 def check_trot(args, config, usage_error, max_seconds: float) -> None:
     """Refuses what cannot trot before simulating (``usage_error``: the CLI's exception)."""
-    if config.fixed_base or config.has_soles or len(config.foot_frames) != 4:
-        raise usage_error(f"--robot {config.name}: a {args.gait} needs four point feet")
-    from .walk_planning import trot_params
+    from .walk_planning import check_commanded_gait, trot_params
+
+    try:
+        check_commanded_gait(config, args.gait)
+    except ValueError as e:
+        raise usage_error(f"--robot {config.name}: {e}") from e
 
     distance, overrides = _plan_kwargs(args)
     try:

@@ -123,9 +123,7 @@ def make_planner(config: RobotConfig, feet: dict, com, distance: Optional[float]
 
         if gait not in DYNAMIC_GAITS:
             raise ValueError(f"unknown gait {gait!r} (dynamic gaits: {', '.join(DYNAMIC_GAITS)})")
-        if len(names) != 4 or config.has_soles:
-            raise ValueError(f"a {gait} needs four point feet; robot {config.name!r} has {len(names)}"
-                             + (" soles" if config.has_soles else " feet"))
+        check_commanded_gait(config, gait)
         params, mpc = trot_params(config, distance=distance, gait=gait, **overrides)
         planner = TrotPlanner(names, feet, com, params)
         planner.mpc_params = mpc
@@ -165,10 +163,12 @@ def commanded_planner(config: RobotConfig, feet: dict, com, gait: str = "crawl",
 
 
 def check_commanded_gait(config: RobotConfig, gait: str) -> None:
-    """ValueError when :func:`commanded_planner` cannot walk ``config`` with ``gait``."""
+    """ValueError when ``config`` cannot walk ``gait``: a crawl needs four or more point feet, a
+    dynamic gait (:data:`DYNAMIC_GAITS`) four (:func:`make_planner`, :func:`commanded_planner`)."""
+    if gait != "crawl" and gait not in DYNAMIC_GAITS:
+        raise ValueError(f"unknown gait {gait!r} (crawl, {', '.join(DYNAMIC_GAITS)})")
     n = len(config.foot_frames)
-    if config.has_soles or n < 4:
-        raise ValueError(f"a commanded walk needs four or more point feet; robot {config.name!r} has "
-                         f"{n}" + (" soles" if config.has_soles else " feet"))
-    if gait != "crawl" and (gait not in DYNAMIC_GAITS or n != 4):
-        raise ValueError(f"unknown gait {gait!r} (crawl, or for four feet {', '.join(DYNAMIC_GAITS)})")
+    if config.has_soles or n < 4 or (gait != "crawl" and n != 4):
+        need = "four or more point feet" if gait == "crawl" else "four point feet"
+        raise ValueError(f"a {gait} needs {need}; robot {config.name!r} has {n}"
+                         + (" soles" if config.has_soles else " feet"))
