@@ -53,10 +53,10 @@ def _plan_kwargs(args) -> tuple:
 
 def check_trot(args, config, usage_error, max_seconds: float) -> None:
     """Refuses what cannot trot before simulating (``usage_error``: the CLI's exception)."""
-    from .walk_planning import check_commanded_gait, trot_params
+    from .walk_planning import check_gait, trot_params
 
     try:
-        check_commanded_gait(config, args.gait)
+        check_gait(config, args.gait)
     except ValueError as e:
         raise usage_error(f"--robot {config.name}: {e}") from e
 

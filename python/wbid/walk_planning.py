@@ -12,7 +12,7 @@ from .gait import BipedParams, BipedPlanner, CrawlParams, CrawlPlanner
 from .robots import RobotConfig
 
 __all__ = ["crawl_params", "biped_params", "trot_params", "is_biped", "is_dynamic", "make_planner",
-           "commanded_planner", "check_commanded_gait", "DYNAMIC_GAITS"]
+           "commanded_planner", "check_gait", "DYNAMIC_GAITS"]
 
 #: The gaits :class:`~wbid.gait.TrotPlanner` plans (under the convex MPC, :mod:`wbid.trot_mpc`).
 DYNAMIC_GAITS = ("trot", "pace", "bound")
@@ -123,7 +123,7 @@ def make_planner(config: RobotConfig, feet: dict, com, distance: Optional[float]
 
         if gait not in DYNAMIC_GAITS:
             raise ValueError(f"unknown gait {gait!r} (dynamic gaits: {', '.join(DYNAMIC_GAITS)})")
-        check_commanded_gait(config, gait)
+        check_gait(config, gait)
         params, mpc = trot_params(config, distance=distance, gait=gait, **overrides)
         planner = TrotPlanner(names, feet, com, params)
         planner.mpc_params = mpc
@@ -146,8 +146,8 @@ def commanded_planner(config: RobotConfig, feet: dict, com, gait: str = "crawl",
     cycle); a dynamic gait (:data:`DYNAMIC_GAITS`, four feet) —
     :class:`~wbid.gait.commanded_trot.CommandedTrot` under the MPC (``planner.mpc_params``), up to
     the config's ``[trot]`` speed forward, half of it sideways, 1 rad/s. Raises ValueError for a
-    robot or gait it cannot walk (:func:`check_commanded_gait`)."""
-    check_commanded_gait(config, gait)
+    robot or gait it cannot walk (:func:`check_gait`)."""
+    check_gait(config, gait)
     names = tuple(config.foot_frames)
     if gait == "crawl":
         from .gait import CommandedCrawl
@@ -162,7 +162,7 @@ def commanded_planner(config: RobotConfig, feet: dict, com, gait: str = "crawl",
     return planner
 
 
-def check_commanded_gait(config: RobotConfig, gait: str) -> None:
+def check_gait(config: RobotConfig, gait: str) -> None:
     """ValueError when ``config`` cannot walk ``gait``: a crawl needs four or more point feet, a
     dynamic gait (:data:`DYNAMIC_GAITS`) four (:func:`make_planner`, :func:`commanded_planner`)."""
     if gait != "crawl" and gait not in DYNAMIC_GAITS:

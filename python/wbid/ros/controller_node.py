@@ -94,10 +94,10 @@ class ControllerNode:
             raise ValueError(f"estimator must be 'wbid' or 'odometry', got {p.estimator!r}")
         if not (p.rate > 0 and p.sensor_rate > 0 and p.stale_timeout > 0 and p.cmd_vel_timeout >= 0):
             raise ValueError("rate, sensor_rate, stale_timeout must be > 0 and cmd_vel_timeout >= 0")
-        from ..walk_planning import DYNAMIC_GAITS, check_commanded_gait
+        from ..walk_planning import DYNAMIC_GAITS, check_gait
 
         self.config = load_config(p.robot)
-        check_commanded_gait(self.config, p.gait)  # before any set-up
+        check_gait(self.config, p.gait)  # before any set-up
         dynamic = p.gait in DYNAMIC_GAITS
         self.wc = WalkController(self.config, self.config.urdf_text(), solver=p.solver,
                                  gains=self.config.trot_gains if dynamic else self.config.walk_gains)
